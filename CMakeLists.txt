@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.22)
+# C is needed: PCL's CMake config runs VTK's MPI check, which fails without the C language.
+project(travex VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TRAVEX_BUILD_TESTS "Build the GoogleTest suite" ON)
+set(TRAVEX_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the shared test data (../shared/data beside the checkout)")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(cmake/Dependencies.cmake)
+include(cmake/TravexModule.cmake)
+
+add_subdirectory(core)
+add_subdirectory(perception)
+add_subdirectory(mapping)
+add_subdirectory(learning)
+add_subdirectory(planning)
+add_subdirectory(robot)
+add_subdirectory(tools)
+add_subdirectory(datasets)
+
+if(TRAVEX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,36 @@
+# All dependencies are Debian 12 packages (tools/install-deps.sh installs them). REQUIRED: fail loudly.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(octomap REQUIRED)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree)
+find_package(GDAL REQUIRED)
+find_package(fcl REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(benchmark REQUIRED)
+
+# OctoMap exports variables only: wrap them in an imported target.
+if(NOT TARGET travex_octomap)
+  add_library(travex_octomap INTERFACE)
+  target_include_directories(travex_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(travex_octomap INTERFACE ${OCTOMAP_LIBRARIES})
+  add_library(travex::octomap ALIAS travex_octomap)
+endif()
+
+# PCL exports variables too; keep its include paths and definitions on one interface target that
+# only perception's PCL translation units see.
+if(NOT TARGET travex_pcl)
+  add_library(travex_pcl INTERFACE)
+  target_include_directories(travex_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(travex_pcl INTERFACE ${PCL_LIBRARIES})
+  add_library(travex::pcl ALIAS travex_pcl)
+endif()
+
+if(TARGET yaml-cpp::yaml-cpp)
+  set(TRAVEX_YAML yaml-cpp::yaml-cpp)
+else()
+  set(TRAVEX_YAML yaml-cpp)
+endif()

@@ -1,0 +1,11 @@
+// Mapping and perception parameters beyond Table 3 (method-notes §1 defaults).
+TRAVEX_PARAM(elevation_gate, "gamma", "-", 2.5, 2.5, 2.5, 0.0, 1e6, false, "Mahalanobis gate of the elevation Kalman filter")
+TRAVEX_PARAM(elevation_min_variance, "", "m^2", 9e-6, 9e-6, 9e-6, 0.0, 1e6, false, "lower clamp of the cell elevation variance")
+TRAVEX_PARAM(elevation_max_variance, "", "m^2", 9e-4, 9e-4, 9e-4, 0.0, 1e6, false, "upper clamp of the cell elevation variance")
+TRAVEX_PARAM(multi_height_noise, "sigma_mh^2", "m^2", 9e-6, 9e-6, 9e-6, 0.0, 1e6, false, "variance added when a later scan disagrees beyond the gate")
+TRAVEX_PARAM(scanning_duration, "", "s", 1.0, 1.0, 1.0, 0.0, 1e6, false, "observations closer in time than this count as the same scan")
+TRAVEX_PARAM(scan_variance, "", "m^2", 1.6e-5, 1.6e-5, 1.6e-5, 1e-12, 1e6, false, "height variance of a terrestrial-scan point (constant-variance model; 4 mm std)")
+TRAVEX_PARAM(voxel_size, "", "m", 0.0, 0.0, 0.0, 0.0, 100.0, false, "voxel-grid leaf size before insertion; 0 = half the cell size")
+TRAVEX_PARAM(outlier_neighbors, "", "-", 0, 0, 0, 0, 1000, true, "statistical outlier removal neighbours; 0 = off")
+TRAVEX_PARAM(outlier_std, "", "-", 1.0, 1.0, 1.0, 0.0, 100.0, false, "statistical outlier removal std multiplier")
+TRAVEX_CHOICE(color_mode, "first", "first|mean", "cell colour: first observed (the paper) or running mean")

@@ -1,0 +1,49 @@
+#include "travex/core/Parameters.hpp"
+
+#include <gtest/gtest.h>
+
+using travex::InvalidConfig;
+using travex::Parameters;
+using travex::Profile;
+
+TEST(Parameters, ProfilesCarryTable3Columns) {
+  const Parameters small(Profile::Small), large(Profile::Large), real(Profile::Real);
+  EXPECT_DOUBLE_EQ(small.get("cell_size"), 0.05);
+  EXPECT_DOUBLE_EQ(large.get("cell_size"), 0.10);
+  EXPECT_DOUBLE_EQ(small.get("cost_loss"), 10.0);
+  EXPECT_DOUBLE_EQ(real.get("cost_loss"), 15.0);
+  EXPECT_DOUBLE_EQ(large.get("cost_loss"), 7.5);
+  EXPECT_DOUBLE_EQ(large.get("sample_duration"), 12.0);
+  EXPECT_EQ(small.getInt("igng_batch"), 5000);
+  EXPECT_DOUBLE_EQ(small.get("gp_noise"), 0.5);
+}
+
+TEST(Parameters, UnknownNameAndOutOfRangeAreErrorsNamingTheParameter) {
+  Parameters p;
+  try {
+    p.applyAssignment("no_such_thing=3");
+    FAIL();
+  } catch (const InvalidConfig& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_thing"), std::string::npos);
+  }
+  try {
+    p.applyAssignment("cell_size=-1");
+    FAIL();
+  } catch (const InvalidConfig& e) {
+    EXPECT_NE(std::string(e.what()).find("cell_size"), std::string::npos);
+  }
+  EXPECT_THROW(p.applyAssignment("igng_batch=2.5"), InvalidConfig);
+  EXPECT_THROW(p.applyAssignment("cell_size=abc"), InvalidConfig);
+  EXPECT_THROW(p.applyAssignment("color_mode=purple"), InvalidConfig);
+}
+
+TEST(Parameters, YamlAndSetOverride) {
+  Parameters p;
+  p.applyYaml(YAML::Load("{cell_size: 0.1, color_mode: mean}"), "cfg.yaml");
+  EXPECT_DOUBLE_EQ(p.get("cell_size"), 0.1);
+  EXPECT_EQ(p.getChoice("color_mode"), "mean");
+  p.applyAssignment("cell_size=0.2");
+  EXPECT_DOUBLE_EQ(p.get("cell_size"), 0.2);
+  EXPECT_EQ(p.toJson()["color_mode"], "mean");
+  EXPECT_EQ(p.toJson()["profile"], "small");
+}

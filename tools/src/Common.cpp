@@ -1,0 +1,80 @@
+#include "Common.hpp"
+
+#include <unistd.h>
+
+#include <sstream>
+
+#include "travex/core/AtomicFile.hpp"
+#include "travex/core/Error.hpp"
+
+namespace travex::tools {
+
+void CommonOptions::add(CLI::App& app, const std::string& default_out, bool with_seed) {
+  app.add_option("--config", config, "YAML file of parameter overrides");
+  app.add_option("--set", sets, "parameter override name=value (repeatable; travex params lists names)")
+      ->take_all();
+  app.add_option("--profile", profile, "parameter profile: small|large|real (Table 3 column)");
+  if (with_seed) app.add_option("--seed", seed, "random seed; the same seed reproduces the run");
+  auto* o = app.add_option("--out", out, "output folder (created if missing)");
+  if (default_out.empty())
+    o->required();
+  else
+    out = default_out;
+  app.add_flag("--progress", progress, "show progress on stderr even when it is not a terminal");
+}
+
+Parameters CommonOptions::resolve(const std::optional<std::string>& world_profile,
+                                  const std::vector<std::pair<std::string, double>>& implied,
+                                  const YAML::Node& world_parameters,
+                                  const std::string& world_source) const {
+  Profile p = Profile::Small;
+  if (!profile.empty())
+    p = parseProfile(profile);
+  else if (world_profile)
+    p = parseProfile(*world_profile);
+  Parameters params(p);
+  for (const auto& [name, value] : implied) params.set(name, value, world_source);
+  params.applyYaml(world_parameters, world_source + " parameters");
+  if (!config.empty()) params.applyYamlFile(config);
+  for (const auto& s : sets) params.applyAssignment(s, "--set");
+  return params;
+}
+
+bool CommonOptions::showProgress() const { return progress || ::isatty(STDERR_FILENO) == 1; }
+
+std::filesystem::path CommonOptions::outDir() const {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw InvalidInput("--out " + out + ": cannot create folder: " + ec.message());
+  return std::filesystem::path(out);
+}
+
+void writeJsonFile(const std::filesystem::path& file, const nlohmann::json& j) {
+  writeTextAtomically(file, j.dump(2) + "\n");
+}
+
+void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Parameters& params) {
+  j["parameters"] = params.toJson();
+  writeJsonFile(dir / "summary.json", j);
+}
+
+std::vector<double> parseNumberList(const std::string& text, std::size_t n, const std::string& flag) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (...) {
+      throw InvalidConfig(flag + ": '" + item + "' is not a number");
+    }
+  }
+  if (v.size() != n)
+    throw InvalidConfig(flag + ": expected " + std::to_string(n) + " comma-separated numbers, got " +
+                        std::to_string(v.size()));
+  return v;
+}
+
+}  // namespace travex::tools

@@ -1,0 +1,51 @@
+#pragma once
+// Options every subcommand shares (cli.md): --config, --set, --profile, --seed, --out, --progress,
+// the parameter resolution with its precedence, and summary.json writing.
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "travex/core/Parameters.hpp"
+
+namespace travex::tools {
+
+struct CommonOptions {
+  std::string config;             ///< --config FILE
+  std::vector<std::string> sets;  ///< --set name=value (repeatable)
+  std::string profile;            ///< --profile small|large|real (empty = world's or small)
+  std::uint64_t seed = 1;         ///< --seed N
+  std::string out;                ///< --out DIR
+  bool progress = false;          ///< --progress
+
+  /// Adds the shared flags to a subcommand. `default_out` is the --out default ("" = required).
+  void add(CLI::App& app, const std::string& default_out, bool with_seed = true);
+
+  /// Effective parameters: profile (flag, else `world_profile`, else small) < world-implied values
+  /// < world `parameters:` < --config < --set. @throws InvalidConfig naming the bad parameter.
+  [[nodiscard]] Parameters resolve(const std::optional<std::string>& world_profile = std::nullopt,
+                                   const std::vector<std::pair<std::string, double>>& implied = {},
+                                   const YAML::Node& world_parameters = YAML::Node(),
+                                   const std::string& world_source = "world.yaml") const;
+
+  /// Progress is shown when stderr is a terminal or --progress is given.
+  [[nodiscard]] bool showProgress() const;
+
+  /// The output folder, created if missing. @throws InvalidInput when it cannot be created.
+  [[nodiscard]] std::filesystem::path outDir() const;
+};
+
+/// Writes `j` (with "parameters" added from `params`) to DIR/summary.json atomically.
+void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Parameters& params);
+
+/// Writes a JSON value to a file atomically (pretty-printed).
+void writeJsonFile(const std::filesystem::path& file, const nlohmann::json& j);
+
+/// Parses "a,b,c" of exactly n numbers for flag `flag`. @throws InvalidConfig.
+std::vector<double> parseNumberList(const std::string& text, std::size_t n, const std::string& flag);
+
+}  // namespace travex::tools
