@@ -1,6 +1,6 @@
-#include "travex/core/Grid.hpp"
-
 #include <gtest/gtest.h>
+
+#include "travex/core/Grid.hpp"
 
 using travex::CellIndex;
 using travex::GridGeometry;

@@ -1,6 +1,6 @@
-#include "travex/core/Parameters.hpp"
-
 #include <gtest/gtest.h>
+
+#include "travex/core/Parameters.hpp"
 
 using travex::InvalidConfig;
 using travex::Parameters;

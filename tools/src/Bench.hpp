@@ -13,10 +13,10 @@ namespace travex::tools {
 struct BenchResult {
   std::string case_name;  ///< e.g. "update+predict n=2000"
   double value = 0.0;
-  std::string unit;            ///< e.g. "ms", "frames/s"
-  std::string baseline_case;   ///< empty when the row has no baseline
+  std::string unit;           ///< e.g. "ms", "frames/s"
+  std::string baseline_case;  ///< empty when the row has no baseline
   double baseline_value = 0.0;
-  std::string note;            ///< free text (target, instance size…)
+  std::string note;  ///< free text (target, instance size…)
 };
 
 struct BenchContext {
@@ -47,7 +47,7 @@ double measureSeconds(const std::string& name, const std::function<void()>& fn,
 
 }  // namespace travex::tools
 
-#define TRAVEX_REGISTER_BENCH(id, name, description, fn) \
-  namespace {                                            \
+#define TRAVEX_REGISTER_BENCH(id, name, description, fn)                                          \
+  namespace {                                                                                     \
   [[maybe_unused]] const bool kBench##id = ::travex::tools::registerBench(name, description, fn); \
   }

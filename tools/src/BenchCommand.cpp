@@ -47,9 +47,12 @@ std::string machineDescription() {
 
 double measureSeconds(const std::string& name, const std::function<void()>& fn, double min_time_s) {
   benchmark::ClearRegisteredBenchmarks();
-  benchmark::RegisterBenchmark(name.c_str(), [&fn](benchmark::State& st) {
-    for (auto _ : st) fn();
-  })->MinTime(min_time_s)->UseRealTime();
+  benchmark::RegisterBenchmark(name.c_str(),
+                               [&fn](benchmark::State& st) {
+                                 for (auto _ : st) fn();
+                               })
+      ->MinTime(min_time_s)
+      ->UseRealTime();
   CaptureReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::ClearRegisteredBenchmarks();
@@ -62,7 +65,8 @@ class BenchCommand : public Command {
  public:
   std::string name() const override { return "bench"; }
   std::string description() const override {
-    return "Measure a component's throughput against a baseline in the same run (for people, not CI)";
+    return "Measure a component's throughput against a baseline in the same run (for people, not "
+           "CI)";
   }
   void configure(CLI::App& app) override {
     app.add_option("NAME", bench_, "benchmark to run (--list names them)");
@@ -74,18 +78,22 @@ class BenchCommand : public Command {
   int run() override {
     auto& reg = benchRegistry();
     if (list_ || bench_.empty()) {
-      for (const auto& b : reg) std::cout << std::left << std::setw(12) << b.name << b.description << "\n";
+      for (const auto& b : reg)
+        std::cout << std::left << std::setw(12) << b.name << b.description << "\n";
       if (!list_) throw InvalidConfig("NAME: give a benchmark name (travex bench --list)");
       return 0;
     }
     const BenchSpec* spec = nullptr;
     for (const auto& b : reg)
       if (b.name == bench_) spec = &b;
-    if (!spec) throw InvalidConfig("NAME: unknown benchmark '" + bench_ + "' (travex bench --list)");
+    if (!spec)
+      throw InvalidConfig("NAME: unknown benchmark '" + bench_ + "' (travex bench --list)");
     BenchContext ctx{TRAVEX_SHARED_DATA, TRAVEX_SOURCE_DIR, quick_};
     const auto rows = spec->run(ctx);
     if (json_) {
-      nlohmann::json j{{"bench", bench_}, {"machine", machineDescription()}, {"results", nlohmann::json::array()}};
+      nlohmann::json j{{"bench", bench_},
+                       {"machine", machineDescription()},
+                       {"results", nlohmann::json::array()}};
       for (const auto& r : rows) {
         nlohmann::json row{{"case", r.case_name}, {"value", r.value}, {"unit", r.unit}};
         if (!r.baseline_case.empty()) {
@@ -105,7 +113,8 @@ class BenchCommand : public Command {
                 << std::setprecision(4) << r.value << " " << std::left << std::setw(10) << r.unit;
       if (!r.baseline_case.empty())
         std::cout << " vs " << r.baseline_case << " " << r.baseline_value << " " << r.unit
-                  << " (ratio " << (r.baseline_value != 0 ? r.value / r.baseline_value : 0.0) << ")";
+                  << " (ratio " << (r.baseline_value != 0 ? r.value / r.baseline_value : 0.0)
+                  << ")";
       if (!r.note.empty()) std::cout << "  " << r.note;
       std::cout << "\n";
     }

@@ -37,8 +37,8 @@ inline bool registerCommand(CommandFactory f) {
 
 }  // namespace travex::tools
 
-#define TRAVEX_REGISTER_COMMAND(Class)                                          \
-  namespace {                                                                   \
+#define TRAVEX_REGISTER_COMMAND(Class)                                               \
+  namespace {                                                                        \
   [[maybe_unused]] const bool kRegistered##Class = ::travex::tools::registerCommand( \
-      [] { return std::unique_ptr<::travex::tools::Command>(new Class()); });   \
+      [] { return std::unique_ptr<::travex::tools::Command>(new Class()); });        \
   }

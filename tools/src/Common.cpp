@@ -11,7 +11,8 @@ namespace travex::tools {
 
 void CommonOptions::add(CLI::App& app, const std::string& default_out, bool with_seed) {
   app.add_option("--config", config, "YAML file of parameter overrides");
-  app.add_option("--set", sets, "parameter override name=value (repeatable; travex params lists names)")
+  app.add_option("--set", sets,
+                 "parameter override name=value (repeatable; travex params lists names)")
       ->take_all();
   app.add_option("--profile", profile, "parameter profile: small|large|real (Table 3 column)");
   if (with_seed) app.add_option("--seed", seed, "random seed; the same seed reproduces the run");
@@ -58,7 +59,8 @@ void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Para
   writeJsonFile(dir / "summary.json", j);
 }
 
-std::vector<double> parseNumberList(const std::string& text, std::size_t n, const std::string& flag) {
+std::vector<double> parseNumberList(const std::string& text, std::size_t n,
+                                    const std::string& flag) {
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
@@ -72,8 +74,8 @@ std::vector<double> parseNumberList(const std::string& text, std::size_t n, cons
     }
   }
   if (v.size() != n)
-    throw InvalidConfig(flag + ": expected " + std::to_string(n) + " comma-separated numbers, got " +
-                        std::to_string(v.size()));
+    throw InvalidConfig(flag + ": expected " + std::to_string(n) +
+                        " comma-separated numbers, got " + std::to_string(v.size()));
   return v;
 }
 

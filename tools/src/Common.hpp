@@ -46,6 +46,7 @@ void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Para
 void writeJsonFile(const std::filesystem::path& file, const nlohmann::json& j);
 
 /// Parses "a,b,c" of exactly n numbers for flag `flag`. @throws InvalidConfig.
-std::vector<double> parseNumberList(const std::string& text, std::size_t n, const std::string& flag);
+std::vector<double> parseNumberList(const std::string& text, std::size_t n,
+                                    const std::string& flag);
 
 }  // namespace travex::tools

@@ -28,7 +28,8 @@ class ParamsCommand : public Command {
     const auto values = p.toJson();
     std::cout << "# profile: " << profileName(p.profile()) << "\n";
     std::cout << std::left << std::setw(24) << "name" << std::setw(14) << "value" << std::setw(8)
-              << "unit" << std::setw(16) << "symbol" << "meaning\n";
+              << "unit" << std::setw(16) << "symbol"
+              << "meaning\n";
     for (const auto& s : parameterTable()) {
       std::cout << std::left << std::setw(24) << s.name << std::setw(14) << values[s.name].dump()
                 << std::setw(8) << s.unit << std::setw(16) << s.symbol << s.meaning;

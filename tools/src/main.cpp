@@ -13,7 +13,8 @@
 int main(int argc, char** argv) {
   using travex::tools::Command;
   CLI::App app{
-      "travex: a legged robot explores unknown terrain and learns, while it explores, a map of the\n"
+      "travex: a legged robot explores unknown terrain and learns, while it explores, a map of "
+      "the\n"
       "place and how costly each terrain is to walk on with each of its gaits\n"
       "(Pragr, Bayer & Faigl 2022)."};
   app.require_subcommand(1);

@@ -23,11 +23,12 @@ inline void writeAtomically(const fs::path& target,
                             const std::function<void(const fs::path& tmp)>& writer) {
   std::error_code ec;
   if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
-  if (ec) throw InvalidInput(target.parent_path().string() + ": cannot create folder: " + ec.message());
+  if (ec)
+    throw InvalidInput(target.parent_path().string() + ": cannot create folder: " + ec.message());
   static thread_local std::mt19937_64 gen{std::random_device{}()};
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.stem().string() + ".tmp" + std::to_string(gen() % 1000000) +
-                        target.extension().string());
+  const fs::path tmp =
+      target.parent_path() / ("." + target.stem().string() + ".tmp" +
+                              std::to_string(gen() % 1000000) + target.extension().string());
   try {
     writer(tmp);
   } catch (...) {

@@ -21,10 +21,10 @@ inline constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
 
 /// A regular grid: cell (ix, iy) covers [x0 + ix·d, x0 + (ix+1)·d) × [y0 + iy·d, y0 + (iy+1)·d).
 struct GridGeometry {
-  double resolution = 0.05;                  ///< d_ν [m]
-  Position2 origin = Position2::Zero();      ///< [m] lower-left corner (x0, y0)
-  int width = 0;                             ///< cells along x
-  int height = 0;                            ///< cells along y
+  double resolution = 0.05;              ///< d_ν [m]
+  Position2 origin = Position2::Zero();  ///< [m] lower-left corner (x0, y0)
+  int width = 0;                         ///< cells along x
+  int height = 0;                        ///< cells along y
 
   [[nodiscard]] bool contains(const CellIndex& c) const {
     return c.x() >= 0 && c.y() >= 0 && c.x() < width && c.y() < height;

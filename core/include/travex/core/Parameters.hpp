@@ -58,22 +58,23 @@ inline const std::vector<ParameterSpec>& parameterTable() {
   static const std::vector<ParameterSpec> table = [] {
     std::vector<ParameterSpec> t;
 #define TRAVEX_PARAM(name, symbol, unit, small, large, real, min, max, integer, meaning) \
-  t.push_back(ParameterSpec{#name, symbol, unit, small, large, real, min, max, integer, meaning, {}});
-#define TRAVEX_CHOICE(name, def, choices, meaning)                                          \
-  {                                                                                         \
-    auto ch = splitChoices(choices);                                                        \
-    double idx = 0;                                                                         \
-    for (std::size_t i = 0; i < ch.size(); ++i)                                             \
-      if (ch[i] == def) idx = static_cast<double>(i);                                       \
+  t.push_back(                                                                           \
+      ParameterSpec{#name, symbol, unit, small, large, real, min, max, integer, meaning, {}});
+#define TRAVEX_CHOICE(name, def, choices, meaning)                                           \
+  {                                                                                          \
+    auto ch = splitChoices(choices);                                                         \
+    double idx = 0;                                                                          \
+    for (std::size_t i = 0; i < ch.size(); ++i)                                              \
+      if (ch[i] == def) idx = static_cast<double>(i);                                        \
     t.push_back(ParameterSpec{#name, "", "-", idx, idx, idx, 0, double(ch.size() - 1), true, \
-                              meaning, ch});                                                \
+                              meaning, ch});                                                 \
   }
-#include "travex/core/params/Table3.inc"
-#include "travex/core/params/Mapping.inc"
+#include "travex/core/params/Explore.inc"
 #include "travex/core/params/Learning.inc"
+#include "travex/core/params/Mapping.inc"
 #include "travex/core/params/Planning.inc"
 #include "travex/core/params/Robot.inc"
-#include "travex/core/params/Explore.inc"
+#include "travex/core/params/Table3.inc"
 #undef TRAVEX_PARAM
 #undef TRAVEX_CHOICE
     return t;
@@ -86,7 +87,7 @@ class Parameters {
  public:
   explicit Parameters(Profile profile = Profile::Small) : profile_(profile) {
     for (const auto& s : parameterTable())
-      values_[s.name] = profile == Profile::Small ? s.small
+      values_[s.name] = profile == Profile::Small   ? s.small
                         : profile == Profile::Large ? s.large
                                                     : s.real;
   }

@@ -2,8 +2,8 @@
 // Seeded randomness. One run seed is split into independent per-module streams so that adding a
 // draw in one module does not change another module's numbers.
 
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string_view>
 
