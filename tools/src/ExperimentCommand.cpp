@@ -1,0 +1,406 @@
+// travex experiment: the paper's evaluation (Table 5) on one world. Every exploration and tour runs
+// as its own `travex explore` / `travex tour` process (isolated, reproducible by its seed), J at a
+// time; the results are aggregated into report.json and report.md.
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "Command.hpp"
+#include "Common.hpp"
+#include "travex/core/AtomicFile.hpp"
+#include "travex/core/Error.hpp"
+#include "travex/core/Progress.hpp"
+#include "travex/core/Statistics.hpp"
+
+extern char** environ;
+
+namespace travex::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// One child process of the experiment and the jobs it waits for.
+struct Job {
+  std::vector<std::string> args;  ///< argv after the executable
+  fs::path dir;                   ///< its --out folder (summary.json lands there)
+  std::vector<int> after;         ///< indices of jobs that must succeed first
+  int status = -1;                ///< exit code once finished; -2 skipped
+};
+
+std::string selfExecutable() {
+  std::vector<char> buf(4096);
+  const ssize_t n = ::readlink("/proc/self/exe", buf.data(), buf.size() - 1);
+  if (n <= 0) throw Error("cannot locate the travex executable (/proc/self/exe)");
+  return std::string(buf.data(), static_cast<std::size_t>(n));
+}
+
+/// Runs `exe args…` with stdout/stderr to dir/log.txt; returns its exit code.
+int runProcess(const std::string& exe, const Job& job) {
+  fs::create_directories(job.dir);
+  const std::string log = (job.dir / "log.txt").string();
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<std::string> all{exe};
+  all.insert(all.end(), job.args.begin(), job.args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return 127;
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0) {
+    if (errno != EINTR) return 127;
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+}
+
+/// Runs the jobs respecting `after`, `jobs` at a time. A job whose prerequisite failed is skipped.
+void runAll(std::vector<Job>& all, int jobs, bool progress) {
+  const std::string exe = selfExecutable();
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<int> state(all.size(), 0);  // 0 waiting, 1 running, 2 done
+  std::size_t done = 0;
+  Progress bar("experiment runs", static_cast<double>(all.size()), progress);
+  auto ready = [&](std::size_t i) {
+    for (int d : all[i].after)
+      if (state[static_cast<std::size_t>(d)] != 2) return false;
+    return true;
+  };
+  auto worker = [&] {
+    std::unique_lock<std::mutex> lk(m);
+    for (;;) {
+      std::size_t pick = all.size();
+      for (std::size_t i = 0; i < all.size(); ++i)
+        if (state[i] == 0 && ready(i)) {
+          pick = i;
+          break;
+        }
+      if (pick == all.size()) {
+        if (done == all.size()) return;
+        cv.wait(lk);
+        continue;
+      }
+      state[pick] = 1;
+      bool skip = false;
+      for (int d : all[pick].after) skip = skip || all[static_cast<std::size_t>(d)].status != 0;
+      int rc = -2;
+      if (!skip) {
+        lk.unlock();
+        rc = runProcess(exe, all[pick]);
+        lk.lock();
+      }
+      all[pick].status = rc;
+      state[pick] = 2;
+      ++done;
+      bar.update(static_cast<double>(done));
+      cv.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < std::max(1, jobs); ++i) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+}
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) return json();
+  try {
+    return json::parse(in);
+  } catch (...) {
+    return json();
+  }
+}
+
+json stats(const std::vector<double>& v) {
+  const Summary s = summarize(v);
+  return json{{"mean", s.mean}, {"std", s.std}, {"values", v}};
+}
+
+std::string pm(const json& s) {
+  if (!s.contains("mean")) return "–";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1) << s["mean"].get<double>() << " ± "
+    << s["std"].get<double>();
+  return o.str();
+}
+
+class ExperimentCommand : public Command {
+ public:
+  std::string name() const override { return "experiment"; }
+  std::string description() const override {
+    return "The paper's evaluation (Table 5): N explorations per method, then every tour with "
+           "every "
+           "navigator; report.md/report.json with mean ± std and Mann-Whitney U tests";
+  }
+  void configure(CLI::App& app) override {
+    app.add_option("--world", world_, "world folder (world-format.md)")->required();
+    app.add_option("--runs", runs_, "explorations per method")->check(CLI::PositiveNumber);
+    app.add_option("--tours", tours_, "comma-separated tour names (default: all of the world's)");
+    app.add_option("--jobs", jobs_, "runs in parallel")->check(CLI::PositiveNumber);
+    app.add_option("--methods", methods_,
+                   "comma-separated exploration methods (default proposed,greedy,spatial-only)");
+    app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]");
+    opts_.add(app, "");
+  }
+
+  int run() override {
+    const fs::path out = opts_.outDir();
+    const fs::path world_yaml = fs::path(world_) / "world.yaml";
+    if (!fs::exists(world_yaml)) throw InvalidInput(world_yaml.string() + ": no such world file");
+    (void)opts_.resolve();  // validates --config/--set/--profile before anything starts
+    const std::vector<std::string> methods = split(methods_);
+    for (const auto& m : methods)
+      if (m != "proposed" && m != "greedy" && m != "spatial-only")
+        throw InvalidConfig("--methods: unknown method '" + m + "'");
+    std::vector<std::string> tours = split(tours_);
+    if (tours.empty()) tours = worldTours(world_yaml);
+
+    std::vector<std::string> pass;  // parameter flags every child gets
+    if (!opts_.config.empty()) pass.insert(pass.end(), {"--config", opts_.config});
+    for (const auto& s : opts_.sets) pass.insert(pass.end(), {"--set", s});
+    if (!opts_.profile.empty()) pass.insert(pass.end(), {"--profile", opts_.profile});
+
+    std::vector<Job> jobs;
+    std::vector<std::uint64_t> seeds;
+    for (int r = 0; r < runs_; ++r) seeds.push_back(opts_.seed + static_cast<std::uint64_t>(r));
+    std::map<std::string, int> explore_job;  // "method/seed" → job index
+    // Explorations first so that the long jobs start early.
+    for (const auto& m : methods)
+      for (auto s : seeds) {
+        Job j;
+        j.dir = out / "runs" / (m + "-" + std::to_string(s)) / "explore";
+        j.args = {"explore", "--world",         world_,  "--method",    m,
+                  "--seed",  std::to_string(s), "--out", j.dir.string()};
+        if (max_time_ > 0) j.args.insert(j.args.end(), {"--max-time", std::to_string(max_time_)});
+        j.args.insert(j.args.end(), pass.begin(), pass.end());
+        explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
+        jobs.push_back(j);
+      }
+    for (const auto& t : tours)
+      for (auto s : seeds) {
+        Job b;
+        b.dir = out / "runs" / ("baseline-" + std::to_string(s)) / ("tour-" + t);
+        b.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "baseline",
+                  "--seed", std::to_string(s), "--out", b.dir.string()};
+        b.args.insert(b.args.end(), pass.begin(), pass.end());
+        jobs.push_back(b);
+        for (const auto& m : methods)
+          for (const std::string nav : {"learned", "gait-selection"}) {
+            Job j;
+            const fs::path run = out / "runs" / (m + "-" + std::to_string(s));
+            j.dir = run / ("tour-" + t + "-" + nav);
+            j.args = {"tour",
+                      "--world",
+                      world_,
+                      "--tour",
+                      t,
+                      "--navigator",
+                      nav,
+                      "--model",
+                      (run / "explore" / "model").string(),
+                      "--seed",
+                      std::to_string(s),
+                      "--out",
+                      j.dir.string()};
+            j.args.insert(j.args.end(), pass.begin(), pass.end());
+            j.after = {explore_job[m + "/" + std::to_string(s)]};
+            jobs.push_back(j);
+          }
+      }
+    runAll(jobs, jobs_, opts_.showProgress());
+
+    // Aggregate.
+    json report{{"world", fs::path(world_).filename().string()}, {"runs", runs_}, {"seeds", seeds}};
+    json params = json::object();
+    json expl = json::object(), finished = json::object(), wall = json::object();
+    std::map<std::string, std::vector<double>> expl_values;
+    for (const auto& m : methods) {
+      std::vector<double> v, w;
+      int fin = 0;
+      for (auto s : seeds) {
+        const json sum =
+            readJson(out / "runs" / (m + "-" + std::to_string(s)) / "explore" / "summary.json");
+        if (sum.is_null()) continue;
+        if (params.empty() && sum.contains("parameters")) params = sum["parameters"];
+        v.push_back(sum.value("exploration_time_s", 0.0));
+        w.push_back(sum.value("wall_time_s", 0.0));
+        fin += sum.value("finished", false) ? 1 : 0;
+      }
+      expl[m] = stats(v);
+      finished[m] = fin;
+      wall[m] = stats(w);
+      expl_values[m] = v;
+    }
+    report["parameters"] = params;
+    report["exploration_time_s"] = expl;
+    report["explorations_finished"] = finished;
+    report["exploration_wall_time_s"] = wall;
+
+    json tours_json = json::object();
+    std::map<std::string, std::map<std::string, std::vector<double>>> totals;
+    for (const auto& t : tours) {
+      json tj = json::object();
+      auto collect = [&](const std::string& key,
+                         const std::function<fs::path(std::uint64_t)>& dir) {
+        std::vector<double> total;
+        std::vector<std::vector<double>> segs;
+        int unreached = 0;
+        for (auto s : seeds) {
+          const json sum = readJson(dir(s) / "summary.json");
+          if (sum.is_null()) continue;
+          if (!sum.value("reached", false)) {
+            ++unreached;
+            continue;
+          }
+          total.push_back(sum.value("total_s", 0.0));
+          const auto sv = sum.value("segments_s", std::vector<double>{});
+          if (segs.size() < sv.size()) segs.resize(sv.size());
+          for (std::size_t k = 0; k < sv.size(); ++k) segs[k].push_back(sv[k]);
+        }
+        json e{{"total_s", stats(total)}, {"segments_s", json::array()}, {"unreached", unreached}};
+        for (const auto& sg : segs) {
+          const Summary s = summarize(sg);
+          e["segments_s"].push_back({{"mean", s.mean}, {"std", s.std}});
+        }
+        tj[key] = e;
+        totals[t][key] = total;
+      };
+      collect("baseline", [&](std::uint64_t s) {
+        return out / "runs" / ("baseline-" + std::to_string(s)) / ("tour-" + t);
+      });
+      for (const auto& m : methods)
+        for (const std::string nav : {"learned", "gait-selection"})
+          collect(m + "/" + nav, [&, m, nav](std::uint64_t s) {
+            return out / "runs" / (m + "-" + std::to_string(s)) / ("tour-" + t + "-" + nav);
+          });
+      tours_json[t] = tj;
+    }
+    report["tours"] = tours_json;
+
+    json mw = json::object();
+    auto test = [&](const std::string& label, const std::vector<double>& a,
+                    const std::vector<double>& b) {
+      if (a.empty() || b.empty()) return;
+      const auto r = mannWhitneyU(a, b);
+      mw[label] = {{"U", r.U},
+                   {"p_two_sided", r.p_two_sided},
+                   {"p_less", r.p_less},
+                   {"exact", r.exact},
+                   {"n", {a.size(), b.size()}}};
+    };
+    if (expl_values.count("proposed") && expl_values.count("greedy"))
+      test("exploration_time_s proposed vs greedy", expl_values["proposed"], expl_values["greedy"]);
+    for (const auto& t : tours)
+      for (const auto& m : methods)
+        test(t + " total_s " + m + "/learned vs baseline", totals[t][m + "/learned"],
+             totals[t]["baseline"]);
+    report["mann_whitney"] = mw;
+
+    writeJsonFile(out / "report.json", report);
+    writeTextAtomically(out / "report.md", markdown(report, methods, tours));
+    std::cout << "experiment: " << jobs.size() << " runs; report in "
+              << (out / "report.md").string() << "\n";
+    int failed = 0;
+    for (const auto& j : jobs) failed += j.status != 0;
+    if (failed > 0)
+      std::cerr << "experiment: " << failed << " runs failed or were skipped; see runs/*/log.txt\n";
+    return 0;
+  }
+
+ private:
+  static std::vector<std::string> split(const std::string& s) {
+    std::vector<std::string> v;
+    std::stringstream ss(s);
+    for (std::string item; std::getline(ss, item, ',');)
+      if (!item.empty()) v.push_back(item);
+    return v;
+  }
+
+  static std::vector<std::string> worldTours(const fs::path& world_yaml) {
+    std::vector<std::string> names;
+    try {
+      const YAML::Node w = YAML::LoadFile(world_yaml.string());
+      if (w["tours"] && w["tours"].IsMap())
+        for (const auto& kv : w["tours"]) names.push_back(kv.first.as<std::string>());
+    } catch (const YAML::Exception& e) {
+      throw InvalidInput(world_yaml.string() + ": malformed YAML: " + e.what());
+    }
+    return names;
+  }
+
+  static std::string markdown(const json& r, const std::vector<std::string>& methods,
+                              const std::vector<std::string>& tours) {
+    std::ostringstream o;
+    o << "# Experiment on " << r["world"].get<std::string>() << "\n\n"
+      << r["runs"] << " runs per method, seeds " << r["seeds"].dump() << ".\n\n"
+      << "## Exploration time [s] (simulated)\n\n| method | mean ± std | finished | wall time [s] "
+         "|\n|---|---|---|---|\n";
+    for (const auto& m : methods)
+      o << "| " << m << " | " << pm(r["exploration_time_s"][m]) << " | "
+        << r["explorations_finished"][m] << "/" << r["runs"] << " | "
+        << pm(r["exploration_wall_time_s"][m]) << " |\n";
+    for (const auto& t : tours) {
+      const json& tj = r["tours"][t];
+      std::size_t nseg = 0;
+      for (const auto& [k, v] : tj.items()) nseg = std::max(nseg, v["segments_s"].size());
+      o << "\n## " << t << ": time to traverse [s], mean ± std\n\n| navigator |";
+      for (std::size_t k = 0; k < nseg; ++k) o << " segment " << k + 1 << " |";
+      o << " full tour | unreached |\n|---|";
+      for (std::size_t k = 0; k <= nseg + 1; ++k) o << "---|";
+      o << "\n";
+      for (const auto& [k, v] : tj.items()) {
+        o << "| " << k << " |";
+        for (std::size_t s = 0; s < nseg; ++s)
+          o << " " << (s < v["segments_s"].size() ? pm(v["segments_s"][s]) : "–") << " |";
+        o << " " << pm(v["total_s"]) << " | " << v["unreached"] << " |\n";
+      }
+      const double base = tj["baseline"]["total_s"].value("mean", 0.0);
+      for (const auto& m : methods) {
+        const double l = tj[m + "/learned"]["total_s"].value("mean", 0.0);
+        if (base > 0 && l > 0)
+          o << "\n" << m << "/learned ÷ baseline = " << std::setprecision(3) << l / base << "\n";
+      }
+    }
+    o << "\n## Mann–Whitney U tests\n\n| comparison | U | p (two-sided) | p (first smaller) "
+         "|\n|---|---|---|---|\n";
+    for (const auto& [k, v] : r["mann_whitney"].items())
+      o << "| " << k << " | " << v["U"] << " | " << std::setprecision(4)
+        << v["p_two_sided"].get<double>() << " | " << v["p_less"].get<double>() << " |\n";
+    o << "\nPer-run outputs (maps, models, figures, logs) are under `runs/`.\n";
+    return o.str();
+  }
+
+  std::string world_, tours_, methods_ = "proposed,greedy,spatial-only";
+  int runs_ = 10, jobs_ = 2;
+  double max_time_ = 0.0;
+  CommonOptions opts_;
+};
+
+}  // namespace
+}  // namespace travex::tools
+
+using travex::tools::ExperimentCommand;
+TRAVEX_REGISTER_COMMAND(ExperimentCommand)
