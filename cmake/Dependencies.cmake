@@ -34,3 +34,23 @@ if(TARGET yaml-cpp::yaml-cpp)
 else()
   set(TRAVEX_YAML yaml-cpp)
 endif()
+
+# Recorded-data formats (perception's E57, RealSense/ROS 1 .bag readers). Xerces-C parses the
+# E57 XML section; Debian's ROS 1 rosbag_storage, roslz4 and message headers read .bag files.
+find_package(XercesC 3.2 REQUIRED)
+# rosbag_storage's pluginlib dependency runs ament's Python templates with the first python3 on
+# PATH; a non-Debian python3 (pyenv, conda) lacks ament_package and fails the configure.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(rosbag_storage REQUIRED)
+find_package(roslz4 REQUIRED)
+find_package(sensor_msgs REQUIRED)
+if(NOT TARGET travex_rosbag)
+  add_library(travex_rosbag INTERFACE)
+  target_include_directories(travex_rosbag SYSTEM INTERFACE ${rosbag_storage_INCLUDE_DIRS}
+                             ${roslz4_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+  target_link_libraries(travex_rosbag INTERFACE ${rosbag_storage_LIBRARIES} ${roslz4_LIBRARIES}
+                        ${sensor_msgs_LIBRARIES})
+  add_library(travex::rosbag ALIAS travex_rosbag)
+endif()
