@@ -54,28 +54,33 @@ const char* toString(PathStatus s) {
   return "unknown";
 }
 
-/// Scratch of one or more searches on the same planner. mark_[p] == 2·epoch: open (dist_ valid),
-/// 2·epoch + 1: settled; anything else: unseen. A new epoch resets everything in O(1).
+/// Scratch of one or more searches on the same planner. Per node, one 16-byte record (a single
+/// cache line access per relaxation): node[p].mark == open_mark: open (dist valid),
+/// open_mark + 1: settled; anything else: unseen. A new epoch resets everything in O(1).
 struct GridPlanner::Search {
-  explicit Search(std::size_t n) : dist(n, kInf), parent(n, -1), mark(n, 0) {}
+  struct Node {
+    double dist = kInf;
+    std::uint32_t mark = 0;
+    int parent = -1;
+  };
+  explicit Search(std::size_t n) : node(n) {}
   void nextEpoch() {
     open_mark += 2;
     heap.clear();
   }
-  [[nodiscard]] bool seen(int p) const { return mark[p] == open_mark || mark[p] == open_mark + 1; }
-  [[nodiscard]] bool settled(int p) const { return mark[p] == open_mark + 1; }
+  [[nodiscard]] bool settled(int p) const { return node[p].mark == open_mark + 1; }
 
-  std::vector<double> dist;
-  std::vector<int> parent;
-  std::vector<std::uint32_t> mark;
+  std::vector<Node> node;
   std::uint32_t open_mark = 0;
   Heap heap;
+  std::vector<std::vector<int>> buckets;  ///< circular bucket array, allocated on first use
 };
 
-GridPlanner::GridPlanner(const CostMap& cost_map)
-    : GridPlanner(cost_map.planningCost(), cost_map.geometry()) {}
+GridPlanner::GridPlanner(const CostMap& cost_map, SearchQueue queue)
+    : GridPlanner(cost_map.planningCost(), cost_map.geometry(), queue) {}
 
-GridPlanner::GridPlanner(const Layer& planning_cost, const GridGeometry& g) : geometry_(g) {
+GridPlanner::GridPlanner(const Layer& planning_cost, const GridGeometry& g, SearchQueue queue)
+    : geometry_(g) {
   if (planning_cost.rows() != g.width || planning_cost.cols() != g.height)
     throw InvalidInput("GridPlanner: planning cost layer is " +
                        std::to_string(planning_cost.rows()) + "x" +
@@ -114,6 +119,22 @@ GridPlanner::GridPlanner(const Layer& planning_cost, const GridGeometry& g) : ge
       moves_[p] = m;
     }
   if (min_cost_per_m_ == kInf) min_cost_per_m_ = 0.0;
+
+  // Bucket queue: Δ slightly below the smallest move cost d·c_min, so that a relaxation (≥ d·c_min)
+  // always moves to a strictly later bucket even after rounding; the circular array spans the
+  // largest move cost √2·d·c_max.
+  double max_cost_per_m = 0.0;
+  for (double c : straight_cost_)
+    if (c < kInf) max_cost_per_m = std::max(max_cost_per_m, c / g.resolution);
+  if (queue == SearchQueue::Auto && min_cost_per_m_ > 0.0) {
+    const double width = g.resolution * min_cost_per_m_ * (1.0 - 1e-6);
+    const double span = kSqrt2 * g.resolution * max_cost_per_m / width;
+    if (span < 4094.0) {  // bounds the empty buckets scanned per unit of cost
+      bucket_count_ = 1;  // a power of two ≥ span + 2, so that the slot is a bit mask
+      while (bucket_count_ < static_cast<int>(std::ceil(span)) + 2) bucket_count_ *= 2;
+      inv_bucket_width_ = 1.0 / width;
+    }
+  }
 }
 
 bool GridPlanner::isValid(const CellIndex& c) const {
@@ -140,48 +161,96 @@ double GridPlanner::pathCost(const std::vector<CellIndex>& cells) const {
   return total;
 }
 
-namespace {
-
-/// One search from `source`: Dijkstra (h ≡ 0) or A* (consistent h). Stops when `stop(p)` returns
-/// true for a settled node p. Returns the number of settled nodes.
 template <typename Heuristic, typename Stop>
-int runSearch(const std::vector<double>& straight_cost, const std::vector<std::uint8_t>& moves,
-              const int (&offset)[8], std::vector<double>& dist, std::vector<int>& parent,
-              std::vector<std::uint32_t>& mark, std::uint32_t open_mark, Heap& heap, int source,
-              Heuristic h, Stop stop) {
-  const std::uint32_t closed_mark = open_mark + 1;
-  dist[source] = 0.0;
-  parent[source] = -1;
-  mark[source] = open_mark;
-  heap.push(h(source), source);
+int GridPlanner::heapSearch(int source, Search& s, Heuristic h, Stop stop) const {
+  using Node = Search::Node;
+  s.nextEpoch();
+  const std::uint32_t open_mark = s.open_mark, closed_mark = open_mark + 1;
+  Node* node = s.node.data();
+  node[source] = Node{0.0, open_mark, -1};
+  s.heap.push(h(source), source);
   int settled = 0;
-  while (!heap.empty()) {
-    const auto [key, u] = heap.pop();
-    if (mark[u] == closed_mark) continue;  // stale entry
-    mark[u] = closed_mark;
+  while (!s.heap.empty()) {
+    const int u = s.heap.pop().second;
+    if (node[u].mark == closed_mark) continue;  // stale entry
+    node[u].mark = closed_mark;
     ++settled;
     if (stop(u)) break;
-    const double du = dist[u];
-    const double cu = straight_cost[u];
-    const double step[2] = {cu, cu * kSqrt2};  // Eq. 4: ‖(ν_a, ν_b)‖ · c_plan(ν_a)
-    for (unsigned m = moves[u]; m != 0; m &= m - 1) {
+    const double du = node[u].dist;
+    const double step[2] = {straight_cost_[u], straight_cost_[u] * kSqrt2};  // Eq. 4
+    for (unsigned m = moves_[u]; m != 0; m &= m - 1) {
       const int k = __builtin_ctz(m);
-      const int v = u + offset[k];
-      if (mark[v] == closed_mark) continue;
+      const int v = u + offset_[k];
+      Node& nv = node[v];
+      if (nv.mark == closed_mark) continue;
       const double nd = du + step[k >> 2];
-      if (mark[v] != open_mark || nd < dist[v]) {
-        dist[v] = nd;
-        parent[v] = u;
-        mark[v] = open_mark;
-        heap.push(nd + h(v), v);
+      if (nv.mark != open_mark || nd < nv.dist) {
+        nv = Node{nd, open_mark, u};
+        s.heap.push(nd + h(v), v);
       }
     }
-    (void)key;
   }
   return settled;
 }
 
-}  // namespace
+template <typename Stop>
+int GridPlanner::oneToMany(int source, Search& s, Stop stop) const {
+  if (bucket_count_ == 0)
+    return heapSearch(
+        source, s, [](int) { return 0.0; }, stop);
+  using Node = Search::Node;
+  s.nextEpoch();
+  if (s.buckets.empty()) s.buckets.resize(static_cast<std::size_t>(bucket_count_));
+  const std::uint32_t open_mark = s.open_mark, closed_mark = open_mark + 1;
+  Node* node = s.node.data();
+  const std::uint8_t* moves = moves_.data();
+  const double* straight = straight_cost_.data();
+  const double inv_width = inv_bucket_width_;
+  const std::int64_t slot_mask = bucket_count_ - 1;
+  node[source] = Node{0.0, open_mark, -1};
+  s.buckets[0].push_back(source);
+  std::int64_t pending = 1;
+  int settled = 0;
+  bool stopped = false;
+  for (std::int64_t i = 0; pending > 0 && !stopped; ++i) {
+    std::vector<int>& bucket = s.buckets[static_cast<std::size_t>(i & slot_mask)];
+    // Relaxations only reach later buckets, less than bucket_count_ ahead: `bucket` cannot grow.
+    for (std::size_t q = 0; q < bucket.size(); ++q) {
+      const int u = bucket[q];
+      --pending;
+      Node& nu = node[u];
+      // Settled, or stale: the node has since moved to an earlier bucket (its bucket is a pure
+      // function of its distance, so a live entry always recomputes to i).
+      if (nu.mark == closed_mark || static_cast<std::int64_t>(nu.dist * inv_width) != i) continue;
+      nu.mark = closed_mark;
+      ++settled;
+      if (stop(u)) {
+        stopped = true;
+        break;
+      }
+      const double du = nu.dist;
+      const double step[2] = {straight[u], straight[u] * kSqrt2};  // Eq. 4
+      for (unsigned m = moves[u]; m != 0; m &= m - 1) {
+        const int k = __builtin_ctz(m);
+        const int v = u + offset_[k];
+        Node& nv = node[v];
+        if (nv.mark == closed_mark) continue;
+        const double nd = du + step[k >> 2];
+        if (nv.mark != open_mark || nd < nv.dist) {
+          nv.dist = nd;
+          nv.mark = open_mark;
+          s.buckets[static_cast<std::size_t>(static_cast<std::int64_t>(nd * inv_width) & slot_mask)]
+              .push_back(v);
+          ++pending;
+        }
+      }
+    }
+    bucket.clear();
+  }
+  if (stopped)
+    for (auto& b : s.buckets) b.clear();
+  return settled;
+}
 
 PathResult GridPlanner::pointToPoint(const CellIndex& start, const CellIndex& goal,
                                      bool use_heuristic) const {
@@ -195,7 +264,6 @@ PathResult GridPlanner::pointToPoint(const CellIndex& start, const CellIndex& go
     return r;
   }
   Search s(straight_cost_.size());
-  s.nextEpoch();
   const int src = padded(start), dst = padded(goal);
   const int gx = dst % padded_width_, gy = dst / padded_width_;
   const double scale = geometry_.resolution * min_cost_per_m_;
@@ -207,20 +275,18 @@ PathResult GridPlanner::pointToPoint(const CellIndex& start, const CellIndex& go
       const int lo = std::min(dx, dy), hi = std::max(dx, dy);
       return scale * ((hi - lo) + kSqrt2 * lo);  // octile distance × min cost: admissible
     };
-    r.expanded = runSearch(straight_cost_, moves_, offset_, s.dist, s.parent, s.mark, s.open_mark,
-                           s.heap, src, h, stop);
+    r.expanded = heapSearch(src, s, h, stop);
   } else {
-    r.expanded = runSearch(
-        straight_cost_, moves_, offset_, s.dist, s.parent, s.mark, s.open_mark, s.heap, src,
-        [](int) { return 0.0; }, stop);
+    r.expanded = heapSearch(
+        src, s, [](int) { return 0.0; }, stop);
   }
   if (!s.settled(dst)) {
     r.status = PathStatus::Unreachable;
     return r;
   }
   r.status = PathStatus::Found;
-  r.cost = s.dist[dst];
-  for (int p = dst; p != -1; p = s.parent[p]) r.cells.push_back(unpadded(p));
+  r.cost = s.node[dst].dist;
+  for (int p = dst; p != -1; p = s.node[p].parent) r.cells.push_back(unpadded(p));
   std::reverse(r.cells.begin(), r.cells.end());
   return r;
 }
@@ -250,15 +316,13 @@ Eigen::MatrixXd GridPlanner::distanceMatrix(const std::vector<CellIndex>& source
   if (distinct == 0) return D;
   for (std::size_t i = 0; i < sources.size(); ++i) {
     if (!isValid(sources[i])) continue;
-    s.nextEpoch();
     int remaining = distinct;
     auto stop = [&](int p) { return is_target[p] && --remaining == 0; };
-    runSearch(
-        straight_cost_, moves_, offset_, s.dist, s.parent, s.mark, s.open_mark, s.heap,
-        padded(sources[i]), [](int) { return 0.0; }, stop);
+    oneToMany(padded(sources[i]), s, stop);
     for (std::size_t j = 0; j < targets.size(); ++j)
       if (isValid(targets[j]) && s.settled(padded(targets[j])))
-        D(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = s.dist[padded(targets[j])];
+        D(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+            s.node[padded(targets[j])].dist;
   }
   return D;
 }
@@ -271,14 +335,11 @@ Eigen::ArrayXXd GridPlanner::costsFrom(const CellIndex& start) const {
   Eigen::ArrayXXd out = Eigen::ArrayXXd::Constant(geometry_.width, geometry_.height, kInf);
   if (!isValid(start)) return out;
   Search s(straight_cost_.size());
-  s.nextEpoch();
-  runSearch(
-      straight_cost_, moves_, offset_, s.dist, s.parent, s.mark, s.open_mark, s.heap, padded(start),
-      [](int) { return 0.0; }, [](int) { return false; });
+  oneToMany(padded(start), s, [](int) { return false; });
   for (int iy = 0; iy < geometry_.height; ++iy)
     for (int ix = 0; ix < geometry_.width; ++ix) {
       const int p = padded(CellIndex(ix, iy));
-      if (s.settled(p)) out(ix, iy) = s.dist[p];
+      if (s.settled(p)) out(ix, iy) = s.node[p].dist;
     }
   return out;
 }

@@ -182,12 +182,15 @@ TEST(GridPlanner, DijkstraMatchesBellmanFordOnARandomGrid) {
       }
     if (!changed) break;
   }
-  const Eigen::ArrayXXd dj = p.costsFrom(start);
-  for (int i = 0; i < g.size(); ++i) {
-    if (bf(i) == kInf)
-      EXPECT_EQ(dj(i), kInf);
-    else
-      EXPECT_NEAR(dj(i), bf(i), 1e-9);
+  const GridPlanner heap(randomCosts(g, 5), g, SearchQueue::BinaryHeap);
+  for (const GridPlanner* q : {&p, &heap}) {
+    const Eigen::ArrayXXd dj = q->costsFrom(start);
+    for (int i = 0; i < g.size(); ++i) {
+      if (bf(i) == kInf)
+        EXPECT_EQ(dj(i), kInf);
+      else
+        EXPECT_NEAR(dj(i), bf(i), 1e-9);
+    }
   }
   const Layer reach = p.reachableMask(start);
   for (int i = 0; i < g.size(); ++i) EXPECT_EQ(reach(i), bf(i) < kInf ? 1.0f : 0.0f);
@@ -218,6 +221,9 @@ TEST(GridPlanner, AStarEqualsDijkstra) {
 TEST(GridPlanner, DistanceMatrixEqualsPointToPointDijkstra) {
   const GridGeometry g = grid(50, 40);
   const GridPlanner p(randomCosts(g, 13), g);
+  ASSERT_TRUE(p.usesBucketQueue());
+  const GridPlanner heap(randomCosts(g, 13), g, SearchQueue::BinaryHeap);
+  ASSERT_FALSE(heap.usesBucketQueue());
   auto rng = travex::makeRng(4, "sites");
   std::vector<CellIndex> sites;
   while (sites.size() < 12) {
@@ -239,9 +245,47 @@ TEST(GridPlanner, DistanceMatrixEqualsPointToPointDijkstra) {
       }
     }
   EXPECT_GT(finite, 50);
+  // The binary-heap queue gives the same matrix.
+  const Eigen::MatrixXd H = heap.distanceMatrix(sites);
+  for (Eigen::Index i = 0; i < D.size(); ++i)
+    EXPECT_TRUE(H(i) == D(i) || std::abs(H(i) - D(i)) <= 1e-9 * D(i));
   // Rectangular form: robot → sites.
   const Eigen::MatrixXd R = p.distanceMatrix({sites[0]}, sites);
   for (std::size_t j = 0; j < sites.size(); ++j) EXPECT_EQ(R(0, j), D(0, j));
+}
+
+TEST(GridPlanner, ZeroCostCellsFallBackToTheHeap) {
+  const GridGeometry g = grid(10, 3);
+  Layer c = g.makeLayer(1.0f);
+  for (int ix = 2; ix < 8; ++ix) c(ix, 1) = 0.0f;  // free corridor
+  const GridPlanner p(c, g);
+  EXPECT_FALSE(p.usesBucketQueue());
+  const Eigen::MatrixXd D = p.distanceMatrix({CellIndex(0, 1)}, {CellIndex(9, 1)});
+  EXPECT_NEAR(D(0, 0), (2 + 0 + 1) * 0.05, 1e-12);  // leaves (0,1), (1,1) at 1 and (8,1) at 1
+  EXPECT_NEAR(p.aStar({0, 1}, {9, 1}).cost, D(0, 0), 1e-12);
+}
+
+TEST(GridPlanner, WideCostRangeStillExact) {
+  // Costs spanning 1e-3 … 20: the circular bucket array would exceed its cap, so the heap is used;
+  // a moderate range keeps the bucket queue. Both agree with point-to-point A*.
+  const GridGeometry g = grid(30, 30);
+  for (float lo : {1e-3f, 0.5f}) {
+    Layer c = randomCosts(g, 21);
+    c(3, 3) = lo;
+    c(4, 3) = lo;
+    const GridPlanner p(c, g);
+    EXPECT_EQ(p.usesBucketQueue(), lo > 0.1f);
+    const std::vector<CellIndex> sites{{3, 3}, {25, 25}, {4, 20}, {22, 6}};
+    const Eigen::MatrixXd D = p.distanceMatrix(sites);
+    for (std::size_t i = 0; i < sites.size(); ++i)
+      for (std::size_t j = 0; j < sites.size(); ++j) {
+        const PathResult r = p.aStar(sites[i], sites[j]);
+        if (r.found())
+          EXPECT_NEAR(D(i, j), r.cost, 1e-9 * std::max(1.0, r.cost));
+        else
+          EXPECT_EQ(D(i, j), kInf);
+      }
+  }
 }
 
 TEST(GridPlanner, PlansOnACostMap) {

@@ -12,8 +12,15 @@
 // obstacle cells that the two orthogonal neighbours' discs avoid.
 //
 // Search: Dijkstra and A* (octile distance × d_ν × min c_plan, admissible and consistent) over
-// padded linear indices with precomputed neighbour offsets, a flat cost array and a binary heap
-// with lazy deletion. O(n log n) per search, n = cells.
+// padded linear indices with precomputed neighbour offsets and per-cell move masks, a flat cost
+// array and a binary heap with lazy deletion: O(n log n) per search, n = cells.
+// The one-to-many searches (distanceMatrix, costsFrom, reachableMask) use by default an exact
+// bucket queue (Dial's algorithm with bucket width Δ just below the smallest move cost): every
+// relaxation lands in a strictly later bucket, so each bucket's nodes are final when it is
+// reached and the result is Dijkstra's. It is O(n + D/Δ) with D the largest cost found, and is
+// used only when the smallest per-metre cost is > 0 and the ratio of largest to smallest move
+// cost keeps the circular bucket array ≤ 4096 buckets (c_max / c_min ≲ 2900); otherwise the
+// binary heap is used.
 // A GridPlanner is a value (it copies the cost layer); its const queries allocate their own
 // scratch and may run concurrently.
 
@@ -46,13 +53,23 @@ struct PathResult {
   [[nodiscard]] bool found() const { return status == PathStatus::Found; }
 };
 
+/// Priority queue of the one-to-many searches.
+enum class SearchQueue {
+  Auto,        ///< the exact bucket queue where it applies, else the binary heap
+  BinaryHeap,  ///< always the binary heap (the reference; used by the benchmark's baseline)
+};
+
 class GridPlanner {
  public:
   /// Plans on cost_map.planningCost().
-  explicit GridPlanner(const CostMap& cost_map);
+  explicit GridPlanner(const CostMap& cost_map, SearchQueue queue = SearchQueue::Auto);
   /// Plans on a per-metre cost layer: finite values ≥ 0 are nodes, +inf and NaN are not.
   /// @throws InvalidInput for a size mismatch or a negative cost.
-  GridPlanner(const Layer& planning_cost, const GridGeometry& g);
+  GridPlanner(const Layer& planning_cost, const GridGeometry& g,
+              SearchQueue queue = SearchQueue::Auto);
+
+  /// Whether the one-to-many searches run on the bucket queue.
+  [[nodiscard]] bool usesBucketQueue() const { return bucket_count_ > 0; }
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
   /// Whether c is inside the grid and a node (finite planning cost).
@@ -97,6 +114,13 @@ class GridPlanner {
   }
   [[nodiscard]] PathResult pointToPoint(const CellIndex& start, const CellIndex& goal,
                                         bool use_heuristic) const;
+  /// Dijkstra from padded index `source` on s until `stop(p)` is true for a settled p
+  /// (stop == nullptr: never). Distances only (no parents). Returns the settled count.
+  template <typename Stop>
+  int oneToMany(int source, Search& s, Stop stop) const;
+  /// Binary-heap Dijkstra (h ≡ 0) or A* (consistent h) from padded `source`, with parents.
+  template <typename Heuristic, typename Stop>
+  int heapSearch(int source, Search& s, Heuristic h, Stop stop) const;
 
   GridGeometry geometry_;
   int padded_width_ = 0, padded_height_ = 0;
@@ -106,6 +130,8 @@ class GridPlanner {
   std::vector<std::uint8_t> moves_;  ///< per padded cell: bit k set when move k is allowed
   int offset_[8] = {};               ///< padded linear offset of move k
   double min_cost_per_m_ = 0.0;      ///< smallest finite c_plan, A*'s heuristic scale
+  int bucket_count_ = 0;             ///< circular bucket array size; 0 = use the binary heap
+  double inv_bucket_width_ = 0.0;    ///< 1 / Δ [1/cost]
 };
 
 }  // namespace travex::planning
