@@ -38,7 +38,7 @@ CloudInputs::CloudInputs(std::vector<std::filesystem::path> paths, Options optio
   first_pass.bounds.reset();
   FrameFilter filter(first_pass);
 
-  Eigen::AlignedBox3d first_box, all_box;
+  Eigen::AlignedBox3d first_box, all_box, origins;
   std::size_t cached_points = 0;
   cache_.resize(paths_.size());
   organized_.assign(paths_.size(), false);
@@ -57,6 +57,7 @@ CloudInputs::CloudInputs(std::vector<std::filesystem::path> paths, Options optio
       if (chunk->stamp != 0.0) stamped_ = true;
       const FilteredFrame f = filter.process(*chunk, mapFromFrame(*chunk), Eigen::Vector3d::Zero(),
                                              options_.sensor_origin);
+      origins.extend(f.cloud.sensor_origin);
       for (const auto& p : f.cloud.points) {
         all_box.extend(p);
         if (i == 0) first_box.extend(p);
@@ -81,6 +82,8 @@ CloudInputs::CloudInputs(std::vector<std::filesystem::path> paths, Options optio
                        ": no point survives the range and field-of-view crops");
   local_origin_ = chooseLocalOrigin(first_box, all_box, options_.cell_size);
   bounds_ = Eigen::AlignedBox3d(all_box.min() - local_origin_, all_box.max() - local_origin_);
+  origin_bounds_ =
+      Eigen::AlignedBox3d(origins.min() - local_origin_, origins.max() - local_origin_);
 }
 
 Eigen::AlignedBox3d CloudInputs::unshiftedBounds() const {

@@ -45,6 +45,9 @@ TEST(CloudInputs, GeoreferencedScansAreShiftedAndCounted) {
   EXPECT_LT(in.bounds().max().head<2>().cwiseAbs().maxCoeff(), 1e4);  // was ~8.5·10⁵
   EXPECT_GT(in.unshiftedBounds().max().x(), 6e5);
   EXPECT_EQ(in.unshiftedBounds().max().z(), in.bounds().max().z());  // z is never shifted
+  // Scan origins: (600000, 800000, 400) and (0, 0, 0), shifted.
+  EXPECT_TRUE(in.originBounds().min().isApprox(Eigen::Vector3d(-lo.x(), -lo.y(), 0.0)));
+  EXPECT_TRUE(in.originBounds().max().isApprox(Eigen::Vector3d(600000, 800000, 400) - lo));
 
   const Collected c = collect(in);
   ASSERT_EQ(c.frames.size(), 3u);

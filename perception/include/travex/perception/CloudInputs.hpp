@@ -58,6 +58,8 @@ class CloudInputs {
   [[nodiscard]] const Eigen::AlignedBox3d& bounds() const { return bounds_; }
   /// [m] the same, unshifted.
   [[nodiscard]] Eigen::AlignedBox3d unshiftedBounds() const;
+  /// [m] bounds of the ray-casting origins of every scan, in the shifted map frame.
+  [[nodiscard]] const Eigen::AlignedBox3d& originBounds() const { return origin_bounds_; }
   /// Records read from all inputs (points_in).
   [[nodiscard]] std::size_t records() const { return records_; }
   /// Records the readers dropped themselves (PTX no-return cells, E57 invalid states).
@@ -79,7 +81,7 @@ class CloudInputs {
   std::vector<std::filesystem::path> paths_;
   Options options_;
   Eigen::Vector3d local_origin_ = Eigen::Vector3d::Zero();
-  Eigen::AlignedBox3d bounds_;
+  Eigen::AlignedBox3d bounds_, origin_bounds_;
   std::size_t records_ = 0, scans_ = 0;
   RejectCounts reader_rejected_;
   std::vector<bool> organized_;                   ///< per input
