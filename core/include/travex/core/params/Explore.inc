@@ -5,7 +5,6 @@ TRAVEX_PARAM(spatial_goal_rate, "", "Hz", 0.33, 0.33, 0.33, 1e-3, 100, false, "s
 TRAVEX_PARAM(learning_rate, "", "Hz", 0.1, 0.1, 0.1, 1e-3, 100, false, "cost learning and cost goal identification rate (Table 4)")
 TRAVEX_PARAM(planning_rate, "", "Hz", 1.0, 1.0, 1.0, 1e-3, 100, false, "goal sequencing and path planning rate, after a goal change or reached goal (Table 4)")
 TRAVEX_PARAM(octree_rate, "", "Hz", 1.0, 1.0, 1.0, 1e-3, 100, false, "rate at which sensor frames are also inserted into the colour octree")
-TRAVEX_PARAM(explore_gtsp_iterations, "", "-", 2000, 2000, 2000, 1, 1e9, true, "iteration budget of each GTSP call in the explorer (reproducible runs)")
 TRAVEX_PARAM(max_sites_per_goal, "", "-", 24, 24, 24, 0, 1e6, true, "sites kept per cost goal in the GTSP (evenly spaced subset; 0 = all)")
 TRAVEX_PARAM(no_progress_timeout, "", "s", 900, 900, 900, 1, 1e7, false, "an exploration that reaches no goal and walks nowhere this long ends (finished: false)")
 TRAVEX_PARAM(look_around_at_goals, "", "-", 1, 1, 1, 0, 1, true, "turn in place once at every reached spatial goal (1) or not (0)")
