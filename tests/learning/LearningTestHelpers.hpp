@@ -41,3 +41,25 @@ inline std::vector<Layer> makeDescriptorLayers(const GridGeometry& g,
 }
 
 }  // namespace travex::learning::test
+
+namespace travex::learning::test {
+
+/// A 4 m × 3 m grid (80 × 60 cells of 5 cm): gray pavement (bin 0) on the left, green turf
+/// (bin 2) on the right, and a two-cell blended boundary at columns 39–40.
+inline GridGeometry twoTerrainGrid() { return GridGeometry{0.05, Position2(1.0, -0.5), 80, 60}; }
+inline bool isGray(int ix) { return ix < 39; }
+inline bool isGreen(int ix) { return ix > 40; }
+inline DescriptorTable twoTerrainTable() {
+  const GridGeometry g = twoTerrainGrid();
+  return DescriptorTable::fromLayers(
+      g, makeDescriptorLayers(g, [](int ix, int) {
+        if (isGray(ix)) return pureBin(0);
+        if (isGreen(ix)) return pureBin(2);
+        return Eigen::VectorXf(0.5f * pureBin(0) + 0.5f * pureBin(2));
+      }));
+}
+
+/// Eq. 20 cost of walking at `fraction` of v_max (v_max = 0.05, c_high = 20).
+inline double transformedCost(double fraction) { return 20.0 * std::tanh(1.0 / fraction / 20.0); }
+
+}  // namespace travex::learning::test
