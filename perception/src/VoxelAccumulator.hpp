@@ -20,11 +20,9 @@ class VoxelAccumulator {
 
   /// Adds a finite point; false when its voxel index overflows 32 bits (the caller reports it).
   [[nodiscard]] bool add(const Eigen::Vector3d& p, const Rgb8* color, const float* intensity) {
-    const double fx = std::floor(p.x() * inv_leaf_), fy = std::floor(p.y() * inv_leaf_),
-                 fz = std::floor(p.z() * inv_leaf_);
+    const double fx = p.x() * inv_leaf_, fy = p.y() * inv_leaf_, fz = p.z() * inv_leaf_;
     if (!(std::abs(fx) < 2.1e9 && std::abs(fy) < 2.1e9 && std::abs(fz) < 2.1e9)) return false;
-    const std::int32_t kx = static_cast<std::int32_t>(fx), ky = static_cast<std::int32_t>(fy),
-                       kz = static_cast<std::int32_t>(fz);
+    const std::int32_t kx = floorInt(fx), ky = floorInt(fy), kz = floorInt(fz);
     std::uint32_t v;
     if (last_ != kNone && kx == last_x_ && ky == last_y_ && kz == last_z_) {
       v = last_;
@@ -66,6 +64,12 @@ class VoxelAccumulator {
     double intensity = 0.0;
     std::uint32_t slot = 0;
   };
+
+  /// floor() without the libm call (baseline x86-64 has no SSE4.1 roundsd); |v| < 2^31.
+  static std::int32_t floorInt(double v) {
+    const auto i = static_cast<std::int32_t>(v);  // truncates toward zero
+    return i - (v < static_cast<double>(i));
+  }
 
   static std::uint64_t hash(std::int32_t x, std::int32_t y, std::int32_t z) {
     std::uint64_t h = static_cast<std::uint32_t>(x) * 0x9E3779B97F4A7C15ull;

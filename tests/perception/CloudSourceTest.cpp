@@ -149,6 +149,28 @@ TEST(CloudSource, PackedRgbAndRgbaDecode) {
   }
 }
 
+// FLOAT64 coordinates stay double (no float detour), intensity is read, a double VIEWPOINT at a
+// georeferenced offset is applied exactly.
+TEST(CloudSource, DoublePcdFieldsIntensityAndViewpoint) {
+  TempDir dir;
+  std::string pcd = test::pcdHeader("x y z intensity", "8 8 8 4", "F F F F", 2, 1, "binary",
+                                    "600000.125 800000.25 10 1 0 0 0");
+  for (double v : {37012.001, 49028.002, 15.003}) test::appendRaw(pcd, v);
+  test::appendRaw(pcd, 0.25f);
+  for (double v : {1.0, 2.0, 3.0}) test::appendRaw(pcd, v);
+  test::appendRaw(pcd, 0.5f);
+  writeFile(dir.file("double.pcd"), pcd);
+  const ColoredCloud c = readCloud(dir.file("double.pcd"));
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_FALSE(c.hasColor());
+  EXPECT_NEAR(c.points[0].x(), 637012.126, 1e-9);
+  EXPECT_NEAR(c.points[0].y(), 849028.252, 1e-9);
+  EXPECT_NEAR(c.points[0].z(), 25.003, 1e-9);
+  EXPECT_EQ(c.sensor_origin, Eigen::Vector3d(600000.125, 800000.25, 10));
+  ASSERT_EQ(c.intensities.size(), 2u);
+  EXPECT_FLOAT_EQ(c.intensities[1], 0.5f);
+}
+
 TEST(CloudSource, CloudWithoutColourStaysColourless) {
   TempDir dir;
   writeFile(dir.file("xyz.pcd"),
