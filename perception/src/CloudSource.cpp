@@ -9,6 +9,7 @@
 
 #include "Readers.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/perception/BagReader.hpp"
 #include "travex/perception/E57Reader.hpp"
 #include "travex/perception/LasReader.hpp"
 
@@ -35,6 +36,7 @@ std::map<std::string, CloudSourceFactory>& formatRegistry() {
       {".e57", openE57},
       {".las", openLas},
       {".laz", openLaz},
+      {".bag", openBag},
   };
   return registry;
 }
