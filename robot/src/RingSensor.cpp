@@ -1,0 +1,68 @@
+#include "travex/robot/RingSensor.hpp"
+
+#include <cmath>
+
+#include "travex/core/Error.hpp"
+
+namespace travex::robot {
+namespace {
+/// [m] the occlusion ray stops this short of the cell centre, so the cell's own top square does
+/// not occlude it (float precision at 100 m is ~10 µm).
+constexpr double kShort = 1e-3;
+}  // namespace
+
+RingSensor::RingSensor(std::shared_ptr<const World> world,
+                       std::shared_ptr<const TerrainScene> scene, std::uint64_t seed)
+    : Sensor(std::move(world), std::move(scene), seed) {
+  if (spec().type != SensorType::Ring)
+    throw InvalidInput("world " + world_->name() + ": RingSensor needs a ring sensor");
+}
+
+std::size_t RingSensor::raysPerFrame() const {
+  const double r = spec().range / world_->geometry().resolution;
+  return static_cast<std::size_t>(3.14159265358979323846 * r * r);
+}
+
+perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stamp) {
+  const GridGeometry& g = world_->geometry();
+  const Layer& z = world_->elevation();
+  const Position3 o = origin(robot_pose);
+  const double range = spec().range;
+  const CellIndex lo = g.cellOf(robot_pose.position - Position2::Constant(range));
+  const CellIndex hi = g.cellOf(robot_pose.position + Position2::Constant(range));
+  cells_.clear();
+  dirs_.clear();
+  dist_.clear();
+  for (int iy = std::max(0, lo.y()); iy <= std::min(g.height - 1, hi.y()); ++iy)
+    for (int ix = std::max(0, lo.x()); ix <= std::min(g.width - 1, hi.x()); ++ix) {
+      const Position2 c = g.center(ix, iy);
+      const Eigen::Vector3d d(c.x() - o.x(), c.y() - o.y(), z(ix, iy) - o.z());
+      const double dist = d.norm();
+      if (dist > range || dist <= kShort) continue;
+      cells_.push_back(g.linear(ix, iy));
+      dirs_.push_back((d / dist).cast<float>());
+      dist_.push_back(static_cast<float>(dist - kShort));
+    }
+  scene_->occluded(o, dirs_, dist_, blocked_, mode_);
+
+  perception::ColoredCloud cloud;
+  std::size_t count = 0;
+  for (auto b : blocked_) count += b ? 0 : 1;
+  cloud.reserve(count, true);
+  cloud.sensor_origin = o;
+  cloud.stamp = stamp;
+  cloud.frame = "map";
+  const auto& colors = world_->colors();
+  for (std::size_t i = 0; i < cells_.size(); ++i) {
+    if (blocked_[i]) continue;
+    const CellIndex c = g.fromLinear(cells_[i]);
+    const Position3 p(g.center(c).x(), g.center(c).y(), z(c.x(), c.y()));
+    const double dist = dist_[i] + kShort;
+    const double f = noiseFactor(dist);
+    cloud.points.push_back(f == 1.0 ? p : Position3(o + f * (p - o)));
+    cloud.colors.push_back(colors[static_cast<std::size_t>(cells_[i])]);
+  }
+  return cloud;
+}
+
+}  // namespace travex::robot
