@@ -1,0 +1,44 @@
+#pragma once
+// PNG figures of what the robot learned, like the paper's Figures 5 and 7: layers as colour maps
+// over the grid, class labels, the dominant descriptor colour, gaits, and paths drawn on the map.
+// Images put row 0 at the top (largest y); unknown cells (NaN) are drawn neutral gray.
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "travex/core/Grid.hpp"
+
+namespace travex::robot::figures {
+
+/// BGR colour of a gait in the figures (fast red, tall purple as in the paper, then others).
+[[nodiscard]] cv::Vec3b gaitColor(GaitId g);
+
+/// A float layer through an OpenCV colour map over [lo, hi] (clamped); NaN → gray.
+/// lo ≥ hi picks the finite range of the layer.
+[[nodiscard]] cv::Mat colorize(const Layer& layer, float lo = 0.f, float hi = 0.f,
+                               int colormap = 16 /* cv::COLORMAP_VIRIDIS */);
+/// Integer labels in distinct colours; negative → gray.
+[[nodiscard]] cv::Mat labels(const IntLayer& layer);
+/// Gait per cell in gaitColor(); negative → gray.
+[[nodiscard]] cv::Mat gaits(const IntLayer& layer);
+/// An RGB image from three 0..255 layers; NaN → gray.
+[[nodiscard]] cv::Mat rgb(const Layer& r, const Layer& g, const Layer& b);
+/// `values` colour-mapped where finite, drawn over a dimmed `background` elsewhere.
+[[nodiscard]] cv::Mat overlay(const cv::Mat& background, const Layer& values, float lo, float hi);
+/// Draws a path (map positions with their gait) on an image of grid `g`, scaled by `scale`.
+void drawPath(cv::Mat& image, const GridGeometry& g, int scale,
+              const std::vector<std::pair<Position2, GaitId>>& path, int thickness = 2);
+/// Draws markers (circles) at cells.
+void drawCells(cv::Mat& image, const GridGeometry& g, int scale,
+               const std::vector<CellIndex>& cells, const cv::Scalar& bgr);
+/// Nearest-neighbour upscaling so small grids stay readable.
+[[nodiscard]] cv::Mat upscale(const cv::Mat& image, int scale);
+/// A scale that makes the image at least ~600 px wide.
+[[nodiscard]] int defaultScale(const GridGeometry& g);
+/// Writes a PNG atomically. @throws InvalidInput when it cannot be written.
+void writePng(const std::filesystem::path& file, const cv::Mat& image);
+
+}  // namespace travex::robot::figures

@@ -1,0 +1,147 @@
+#include "travex/robot/Figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "travex/core/AtomicFile.hpp"
+#include "travex/core/Error.hpp"
+
+namespace travex::robot::figures {
+
+namespace {
+const cv::Vec3b kGray(128, 128, 128);
+
+/// Image row of cell row iy (row 0 = top = largest y).
+int imageRow(const Layer& l, int iy) { return static_cast<int>(l.cols()) - 1 - iy; }
+}  // namespace
+
+cv::Vec3b gaitColor(GaitId g) {
+  static const cv::Vec3b colors[] = {{40, 40, 220}, {200, 60, 160}, {60, 180, 60}, {220, 160, 40}};
+  if (g < 0) return kGray;
+  return colors[static_cast<std::size_t>(g) % 4];
+}
+
+cv::Mat colorize(const Layer& layer, float lo, float hi, int colormap) {
+  const int W = static_cast<int>(layer.rows()), H = static_cast<int>(layer.cols());
+  if (!(lo < hi)) {
+    lo = std::numeric_limits<float>::max();
+    hi = std::numeric_limits<float>::lowest();
+    for (int i = 0; i < layer.size(); ++i)
+      if (std::isfinite(layer.data()[i])) {
+        lo = std::min(lo, layer.data()[i]);
+        hi = std::max(hi, layer.data()[i]);
+      }
+    if (!(lo < hi)) hi = lo + 1.f;
+  }
+  cv::Mat gray(H, W, CV_8U), mask(H, W, CV_8U);
+  for (int iy = 0; iy < H; ++iy)
+    for (int ix = 0; ix < W; ++ix) {
+      const float v = layer(ix, iy);
+      const int r = imageRow(layer, iy);
+      mask.at<std::uint8_t>(r, ix) = std::isfinite(v) ? 255 : 0;
+      const float t = std::isfinite(v) ? std::clamp((v - lo) / (hi - lo), 0.f, 1.f) : 0.f;
+      gray.at<std::uint8_t>(r, ix) = static_cast<std::uint8_t>(std::lround(255.f * t));
+    }
+  cv::Mat out;
+  cv::applyColorMap(gray, out, colormap);
+  out.setTo(cv::Scalar(kGray[0], kGray[1], kGray[2]), mask == 0);
+  return out;
+}
+
+cv::Mat labels(const IntLayer& layer) {
+  const int W = static_cast<int>(layer.rows()), H = static_cast<int>(layer.cols());
+  cv::Mat out(H, W, CV_8UC3);
+  for (int iy = 0; iy < H; ++iy)
+    for (int ix = 0; ix < W; ++ix) {
+      const int v = layer(ix, iy);
+      cv::Vec3b c = kGray;
+      if (v >= 0) {
+        // Golden-angle hues: neighbouring labels get clearly different colours.
+        const double hue = std::fmod(v * 137.508, 360.0) / 2.0;
+        cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue, 200, 230)), bgr;
+        cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+        c = bgr.at<cv::Vec3b>(0, 0);
+      }
+      out.at<cv::Vec3b>(H - 1 - iy, ix) = c;
+    }
+  return out;
+}
+
+cv::Mat gaits(const IntLayer& layer) {
+  const int W = static_cast<int>(layer.rows()), H = static_cast<int>(layer.cols());
+  cv::Mat out(H, W, CV_8UC3);
+  for (int iy = 0; iy < H; ++iy)
+    for (int ix = 0; ix < W; ++ix) out.at<cv::Vec3b>(H - 1 - iy, ix) = gaitColor(layer(ix, iy));
+  return out;
+}
+
+cv::Mat rgb(const Layer& r, const Layer& g, const Layer& b) {
+  const int W = static_cast<int>(r.rows()), H = static_cast<int>(r.cols());
+  cv::Mat out(H, W, CV_8UC3);
+  for (int iy = 0; iy < H; ++iy)
+    for (int ix = 0; ix < W; ++ix) {
+      cv::Vec3b c = kGray;
+      if (std::isfinite(r(ix, iy)) && std::isfinite(g(ix, iy)) && std::isfinite(b(ix, iy)))
+        c = cv::Vec3b(cv::saturate_cast<std::uint8_t>(b(ix, iy)),
+                      cv::saturate_cast<std::uint8_t>(g(ix, iy)),
+                      cv::saturate_cast<std::uint8_t>(r(ix, iy)));
+      out.at<cv::Vec3b>(H - 1 - iy, ix) = c;
+    }
+  return out;
+}
+
+cv::Mat overlay(const cv::Mat& background, const Layer& values, float lo, float hi) {
+  cv::Mat dim = background * 0.45;
+  const cv::Mat col = colorize(values, lo, hi);
+  const int W = static_cast<int>(values.rows()), H = static_cast<int>(values.cols());
+  for (int iy = 0; iy < H; ++iy)
+    for (int ix = 0; ix < W; ++ix)
+      if (std::isfinite(values(ix, iy)))
+        dim.at<cv::Vec3b>(H - 1 - iy, ix) = col.at<cv::Vec3b>(H - 1 - iy, ix);
+  return dim;
+}
+
+namespace {
+cv::Point pixel(const GridGeometry& g, int scale, const Position2& p) {
+  const double x = (p.x() - g.origin.x()) / g.resolution * scale;
+  const double y = (g.height - (p.y() - g.origin.y()) / g.resolution) * scale;
+  return {static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))};
+}
+}  // namespace
+
+void drawPath(cv::Mat& image, const GridGeometry& g, int scale,
+              const std::vector<std::pair<Position2, GaitId>>& path, int thickness) {
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const cv::Vec3b c = gaitColor(path[i].second);
+    cv::line(image, pixel(g, scale, path[i - 1].first), pixel(g, scale, path[i].first),
+             cv::Scalar(c[0], c[1], c[2]), thickness, cv::LINE_AA);
+  }
+  if (!path.empty())
+    cv::circle(image, pixel(g, scale, path.front().first), 3 * thickness, cv::Scalar(255, 255, 255),
+               -1, cv::LINE_AA);
+}
+
+void drawCells(cv::Mat& image, const GridGeometry& g, int scale,
+               const std::vector<CellIndex>& cells, const cv::Scalar& bgr) {
+  for (const auto& c : cells)
+    cv::circle(image, pixel(g, scale, g.center(c)), std::max(3, scale), bgr, 2, cv::LINE_AA);
+}
+
+cv::Mat upscale(const cv::Mat& image, int scale) {
+  if (scale <= 1) return image.clone();
+  cv::Mat out;
+  cv::resize(image, out, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  return out;
+}
+
+int defaultScale(const GridGeometry& g) { return std::max(1, 600 / std::max(1, g.width)); }
+
+void writePng(const std::filesystem::path& file, const cv::Mat& image) {
+  writeAtomically(file, [&](const std::filesystem::path& tmp) {
+    if (!cv::imwrite(tmp.string(), image)) throw InvalidInput(file.string() + ": cannot write PNG");
+  });
+}
+
+}  // namespace travex::robot::figures
