@@ -46,3 +46,14 @@ TEST(DescriptorTable, WrongLayerCountOrSizeIsInvalidInput) {
     EXPECT_NE(std::string(e.what()).find("descriptor_4"), std::string::npos) << e.what();
   }
 }
+
+TEST(DescriptorTable, AccessorOverloadAvoidsCopies) {
+  const GridGeometry g{0.05, Position2::Zero(), 6, 3};
+  const std::vector<Layer> bins =
+      lt::makeDescriptorLayers(g, [](int ix, int) { return lt::pureBin(ix % 9); });
+  const DescriptorTable a = DescriptorTable::fromLayers(g, bins);
+  const DescriptorTable b = DescriptorTable::fromLayers(
+      g, [&](int bin) -> const Layer& { return bins[static_cast<std::size_t>(bin)]; });
+  EXPECT_EQ(a.cells(), b.cells());
+  EXPECT_EQ(a.values(), b.values());
+}

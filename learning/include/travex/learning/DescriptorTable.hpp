@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "travex/core/Grid.hpp"
@@ -27,6 +28,11 @@ class DescriptorTable {
   /// @throws InvalidInput when the number of layers is not `dimension` or a layer's size differs
   ///         from the geometry's (width, height).
   static DescriptorTable fromLayers(const GridGeometry& geometry, const std::vector<Layer>& bins,
+                                    int dimension = kDescriptorSize);
+  /// The same without copying layers: `bin(b)` returns the layer of bin b, e.g.
+  /// `fromLayers(g, [&](int b) -> const Layer& { return grid.descriptor(b); })`.
+  static DescriptorTable fromLayers(const GridGeometry& geometry,
+                                    const std::function<const Layer&(int)>& bin,
                                     int dimension = kDescriptorSize);
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
