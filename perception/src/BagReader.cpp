@@ -226,6 +226,8 @@ struct BagReader::Impl {
   std::size_t next = 0;               ///< next frame index to decode
   std::size_t end = 0;                ///< one past the last frame to decode
   std::size_t frames_read = 0;
+  std::size_t no_depth = 0;       ///< depth pixels without a return (zero)
+  std::size_t outside_color = 0;  ///< depth points the paired colour frame does not see
 
   struct CachedColor {
     std::size_t index;
@@ -471,7 +473,21 @@ struct BagReader::Impl {
       c->stamp = stamp;
       c->scan_index = static_cast<int>(index);
     }
-    current.reserve(static_cast<std::size_t>(w) * h, color.has_value());
+    // Organized (the default): every pixel in place, NaN where there is no depth or, with a
+    // colour frame, no colour. keep_uncolored with a colour frame: unorganized, coloured points
+    // then colourless ones, zero-depth pixels dropped as no returns.
+    const bool organized = !(options.keep_uncolored && color);
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    const Eigen::Vector3d nan_point =
+        Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (organized) {
+      current.width = w;
+      current.height = h;
+      current.points.assign(n, nan_point);
+      if (color) current.colors.assign(n, Rgb8{});
+    } else {
+      current.reserve(n, true);
+    }
     const double unit = info.depth_unit;
     const bool swap = img->is_bigendian != 0;
     const Eigen::Isometry3d& T = info.T_color_depth;
@@ -480,37 +496,43 @@ struct BagReader::Impl {
     for (int v = 0; v < h; ++v) {
       const std::uint8_t* row = img->data.data() + static_cast<std::size_t>(v) * img->step;
       for (int u = 0; u < w; ++u) {
+        const std::size_t k = static_cast<std::size_t>(v) * w + u;
         std::uint16_t raw = loadLe<std::uint16_t>(row + 2 * u);
         if (swap) raw = static_cast<std::uint16_t>((raw >> 8) | (raw << 8));
         if (raw == 0) {
-          ++rejected->no_return;
+          ++no_depth;
+          if (!organized) ++rejected->no_return;
           continue;
         }
-        const Eigen::Vector3d p = rays[static_cast<std::size_t>(v) * w + u] * (raw * unit);
+        const Eigen::Vector3d p = rays[k] * (raw * unit);
         if (!color) {
-          current.points.push_back(p);
+          current.points[k] = p;
           continue;
         }
         const Eigen::Vector3d q = T * p;
         long cu = -1, cv = -1;
         if (q.z() > 0.0) {
-          Eigen::Vector2d n(q.x() / q.z(), q.y() / q.z());
-          if (color_distortion != Distortion::kNone) n = distort(color_distortion, kc.coeffs, n);
-          cu = std::lround(kc.fx * n.x() + kc.cx);
-          cv = std::lround(kc.fy * n.y() + kc.cy);
+          Eigen::Vector2d nq(q.x() / q.z(), q.y() / q.z());
+          if (color_distortion != Distortion::kNone) nq = distort(color_distortion, kc.coeffs, nq);
+          cu = std::lround(kc.fx * nq.x() + kc.cx);
+          cv = std::lround(kc.fy * nq.y() + kc.cy);
         }
         if (cu < 0 || cv < 0 || cu >= kc.width || cv >= kc.height) {
-          if (options.keep_uncolored)
-            uncolored.points.push_back(p);
-          else
-            ++rejected->range;
+          ++outside_color;
+          if (!organized) uncolored.points.push_back(p);
           continue;
         }
         const std::uint8_t* c = color->image->data.data() +
                                 static_cast<std::size_t>(cv) * color->image->step +
                                 static_cast<std::size_t>(cu) * color_layout->bpp;
-        current.points.push_back(p);
-        current.colors.push_back(Rgb8{c[color_layout->r], c[color_layout->g], c[color_layout->b]});
+        const Rgb8 rgb{c[color_layout->r], c[color_layout->g], c[color_layout->b]};
+        if (organized) {
+          current.points[k] = p;
+          current.colors[k] = rgb;
+        } else {
+          current.points.push_back(p);
+          current.colors.push_back(rgb);
+        }
       }
     }
     *records += static_cast<std::size_t>(w) * h;
@@ -675,6 +697,8 @@ std::optional<std::size_t> BagReader::recordsTotal() const {
 
 const BagInfo& BagReader::info() const { return impl_->info; }
 std::size_t BagReader::framesRead() const { return impl_->frames_read; }
+std::size_t BagReader::pixelsWithoutDepth() const { return impl_->no_depth; }
+std::size_t BagReader::pixelsOutsideColor() const { return impl_->outside_color; }
 
 std::unique_ptr<CloudSource> openBag(const std::filesystem::path& path) {
   return std::make_unique<BagReader>(path);

@@ -175,36 +175,44 @@ TEST(BagReader, RealSenseSampleHasTheStreamsOfSourceMd) {
   EXPECT_EQ(r.recordsTotal(), 2u * 640 * 480);
 }
 
-TEST(BagReader, RealSenseSampleGivesTwoColouredFramesInTheDepthOpticalFrame) {
+TEST(BagReader, RealSenseSampleGivesTwoColouredOrganizedFramesInTheDepthOpticalFrame) {
   REQUIRE_SAMPLE();
   BagReader r(kBag);
   const auto frames = framesOf(r, 50000);
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_EQ(r.framesRead(), 2u);
   EXPECT_EQ(r.recordsRead(), 2u * 640 * 480);
-  std::size_t delivered = 0;
+  std::size_t finite = 0;
   for (std::size_t f = 0; f < 2; ++f) {
+    int rows = 0;
     for (const ColoredCloud& c : frames[f]) {
       EXPECT_EQ(c.scan_index, static_cast<int>(f));
       EXPECT_EQ(c.frame, "camera_depth_optical_frame");
       EXPECT_TRUE(c.hasColor());
+      EXPECT_EQ(c.width, 640);  // whole image rows of a depth camera
+      EXPECT_EQ(c.size(), static_cast<std::size_t>(c.width) * c.height);
+      rows += c.height;
       EXPECT_NEAR(c.stamp, f == 0 ? 360.815 : 360.982, 2e-3);
       for (const auto& p : c.points) {
+        if (!p.allFinite()) continue;
+        ++finite;
         // SOURCE.md: raw depth 341…3182 at 1 mm per count.
         ASSERT_GE(p.z(), 0.341 - 1e-9);
         ASSERT_LE(p.z(), 3.182 + 1e-9);
       }
     }
-    delivered += pointsOf(frames[f]);
+    EXPECT_EQ(rows, 480);
+    EXPECT_EQ(pointsOf(frames[f]), 640u * 480);
   }
-  // Every pixel is counted once: delivered, no return (zero depth) or outside the colour view.
-  const auto rej = r.rejected();
-  EXPECT_EQ(delivered + rej.no_return + rej.range, 2u * 640 * 480);
+  // Every pixel is delivered once: a point, or NaN for no depth or no colour.
+  EXPECT_EQ(r.rejected().total(), 0u);
+  EXPECT_EQ(finite + r.pixelsWithoutDepth() + r.pixelsOutsideColor(), 2u * 640 * 480);
   // SOURCE.md: about 286.5k of 307.2k pixels per frame are non-zero.
-  EXPECT_NEAR(static_cast<double>(2u * 640 * 480 - rej.no_return) / 2.0, 286.5e3, 1.5e3);
+  EXPECT_NEAR(static_cast<double>(2u * 640 * 480 - r.pixelsWithoutDepth()) / 2.0, 286.5e3, 1.5e3);
   // The colour camera's narrower view (fx 613 vs 390 px at the same 640 × 480) covers about
-  // (390/613)² ≈ 40 % of the depth image: the rest is cropped as outside the colour view.
-  const double seen = static_cast<double>(delivered) / static_cast<double>(delivered + rej.range);
+  // (390/613)² ≈ 40 % of the depth image: the rest has no colour.
+  const double seen =
+      static_cast<double>(finite) / static_cast<double>(finite + r.pixelsOutsideColor());
   EXPECT_GT(seen, 0.33);
   EXPECT_LT(seen, 0.50);
 }
@@ -219,8 +227,15 @@ TEST(BagReader, KeepUncoloredDeliversTheCroppedPointsWithoutColour) {
   for (const auto& f : frames)
     for (const auto& c : f) (c.hasColor() ? colored : plain) += c.size();
   EXPECT_EQ(r.rejected().range, 0u);
+  EXPECT_EQ(r.rejected().no_return, r.pixelsWithoutDepth());
+  EXPECT_EQ(plain, r.pixelsOutsideColor());
   EXPECT_GT(plain, colored);
   EXPECT_EQ(colored + plain + r.rejected().no_return, 2u * 640 * 480);
+  for (const auto& f : frames)
+    for (const auto& c : f) {
+      EXPECT_FALSE(c.organized());
+      for (const auto& p : c.points) ASSERT_TRUE(p.allFinite());
+    }
 }
 
 TEST(BagReader, FrameRangeSelectsFrames) {
@@ -297,25 +312,30 @@ TEST(BagReader, AlignsColourToDepthThroughTheExtrinsics) {
   const auto frames = framesOf(r);
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_EQ(r.info().color_encoding, "bgr8");
-  EXPECT_EQ(r.rejected().no_return, 2u * 48);  // the zero diagonal
-  std::size_t checked = 0;
-  for (const auto& c : frames[0])
-    for (std::size_t i = 0; i < c.size(); ++i) {
-      const Eigen::Vector3d& p = c.points[i];
-      EXPECT_NEAR(p.z(), z0, 1e-9);
-      // Closed form: depth pixel → plane point → colour pixel u' = fx'·(x − b)/z + cx'.
+  EXPECT_EQ(r.pixelsWithoutDepth(), 2u * 48);  // the zero diagonal
+  EXPECT_EQ(r.pixelsOutsideColor(), 0u);
+  ASSERT_EQ(frames[0].size(), 1u);
+  const ColoredCloud& c = frames[0][0];
+  ASSERT_EQ(c.width, 64);
+  ASSERT_EQ(c.height, 48);
+  for (int v = 0; v < 48; ++v)
+    for (int u = 0; u < 64; ++u) {
+      const Eigen::Vector3d& p = c.points[static_cast<std::size_t>(v) * 64 + u];
+      if (u == v) {
+        EXPECT_TRUE(std::isnan(p.z()));
+        continue;
+      }
+      // The depth pixel (u, v) sits at ((u − cx)/fx·z, (v − cy)/fy·z, z) …
+      ASSERT_NEAR(p.z(), z0, 1e-12);
+      ASSERT_NEAR(p.x(), (u - kd.cx) / kd.fx * z0, 1e-12);
+      ASSERT_NEAR(p.y(), (v - kd.cy) / kd.fy * z0, 1e-12);
+      // … and sees the colour pixel u' = fx'·(x − b)/z + cx', v' = fy'·y/z + cy'.
       const double uc = kc.fx * (p.x() - baseline) / p.z() + kc.cx;
       const double vc = kc.fy * p.y() / p.z() + kc.cy;
       const Rgb8 want{static_cast<std::uint8_t>(std::lround(uc)),
                       static_cast<std::uint8_t>(std::lround(vc)), 77};
-      ASSERT_TRUE(c.colors[i] == want) << p.transpose();
-      ++checked;
+      ASSERT_TRUE(c.colors[static_cast<std::size_t>(v) * 64 + u] == want) << u << "," << v;
     }
-  EXPECT_EQ(checked + r.rejected().range / 2 + 48, 64u * 48);
-  // The depth pixel (u, v) sits at ((u − cx)/fx·z, (v − cy)/fy·z, z).
-  const Eigen::Vector3d p0 = frames[0][0].points[0];  // pixel (1, 0): (0, 0) is a no return
-  EXPECT_NEAR(p0.x(), (1 - kd.cx) / kd.fx * z0, 1e-9);
-  EXPECT_NEAR(p0.y(), (0 - kd.cy) / kd.fy * z0, 1e-9);
 }
 
 TEST(BagReader, NoColourFrameCloseInTimeGivesColourlessFrames) {
@@ -338,7 +358,10 @@ TEST(BagReader, NoColourFrameCloseInTimeGivesColourlessFrames) {
   const auto f = framesOf(d);
   ASSERT_EQ(f.size(), 1u);
   EXPECT_FALSE(f[0][0].hasColor());
-  EXPECT_EQ(pointsOf(f[0]), 16u * 12 - 12);
+  EXPECT_TRUE(f[0][0].organized());
+  std::size_t finite = 0;
+  for (const auto& p : f[0][0].points) finite += p.allFinite();
+  EXPECT_EQ(finite, 16u * 12 - 12);
 }
 
 TEST(BagReader, DistortionModelsProjectAndDeprojectConsistently) {

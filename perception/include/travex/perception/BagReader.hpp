@@ -61,10 +61,14 @@ struct BagInfo {
 /// into the depth camera's optical frame (frame "camera_depth_optical_frame": z forward, x right,
 /// y down); colour is aligned to depth by projecting every point into the colour camera through
 /// the depth-to-colour extrinsics (nearest pixel) of the colour frame nearest in time (header
-/// stamps) within Options::max_color_offset. Zero-depth pixels are no returns (dropped, counted
-/// in rejected().no_return); points the colour camera does not see are dropped as a
-/// field-of-view crop (rejected().range) unless keep_uncolored, which delivers them in colourless
-/// chunks. Without a colour stream, or no colour frame close enough, the frame is colourless.
+/// stamps) within Options::max_color_offset. A frame is delivered organized (width × height, in
+/// whole rows), so consumers see a depth camera: pixels without depth (zero) and, when the frame
+/// is coloured, points the colour camera does not see are NaN (the map's filter counts them
+/// under `nan`; pixelsWithoutDepth() and pixelsOutsideColor() tell them apart). With
+/// keep_uncolored and a colour frame, the frame is unorganized instead: coloured points, then the
+/// points outside the colour view in colourless chunks, zero-depth pixels dropped and counted in
+/// rejected().no_return. Without a colour stream, or no colour frame close enough in time, the
+/// frame is colourless.
 ///
 /// PointCloud2 bags: x, y, z (FLOAT32 or FLOAT64), colour from `rgb`/`rgba` (packed 0x00RRGGBB
 /// in FLOAT32 or UINT32) or separate UINT8 `r`, `g`, `b`, and `intensity` when present; frame =
@@ -80,7 +84,8 @@ class BagReader final : public CloudSource {
     std::optional<std::size_t> end_frame;  ///< one past the last frame delivered; none = to the end
     std::string topic;  ///< a PointCloud2 or RealSense depth topic; empty = found automatically
     double max_color_offset = 0.5;  ///< [s] largest |depth stamp − colour stamp| paired
-    bool keep_uncolored = false;    ///< deliver points outside the colour view, colourless
+    /// Deliver points outside the colour view (colourless chunks; frames unorganized).
+    bool keep_uncolored = false;
   };
 
   explicit BagReader(const std::filesystem::path& path);
@@ -93,6 +98,10 @@ class BagReader final : public CloudSource {
   [[nodiscard]] const BagInfo& info() const;
   /// Frames delivered so far.
   [[nodiscard]] std::size_t framesRead() const;
+  /// RealSense: depth pixels read so far that had no depth (0).
+  [[nodiscard]] std::size_t pixelsWithoutDepth() const;
+  /// RealSense: points read so far outside the view of their colour frame.
+  [[nodiscard]] std::size_t pixelsOutsideColor() const;
 
   struct Impl;
 
