@@ -9,3 +9,5 @@ TRAVEX_PARAM(voxel_size, "", "m", 0.0, 0.0, 0.0, 0.0, 100.0, false, "voxel-grid 
 TRAVEX_PARAM(outlier_neighbors, "", "-", 0, 0, 0, 0, 1000, true, "statistical outlier removal neighbours; 0 = off")
 TRAVEX_PARAM(outlier_std, "", "-", 1.0, 1.0, 1.0, 0.0, 100.0, false, "statistical outlier removal std multiplier")
 TRAVEX_CHOICE(color_mode, "first", "first|mean", "cell colour: first observed (the paper) or running mean")
+TRAVEX_PARAM(camera_height, "h_cam", "m", 0.30, 0.30, 0.30, 0.0, 100.0, false, "sensor height above the sensing cell for the visibility of Eq. 11")
+TRAVEX_PARAM(gain_stride, "", "cells", 1, 2, 1, 1, 16, true, "I_model (Eq. 11) is evaluated once per gain_stride x gain_stride block of cells")

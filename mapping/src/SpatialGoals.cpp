@@ -1,0 +1,563 @@
+#include "travex/mapping/SpatialGoals.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "travex/core/Error.hpp"
+
+namespace travex::mapping {
+
+namespace {
+
+constexpr int kLanes = 16;  ///< sensing cells marched at once (two AVX vectors)
+
+/// Visits the cells of the 2-D segment from the centre of cell (0, 0) to the centre of (tx, ty)
+/// in order (Amanatides–Woo with exact integer arithmetic), excluding (0, 0) and including the
+/// target. A segment through a cell corner steps diagonally. `visit(cx, cy)` returns false to stop.
+template <typename Visit>
+void traverse(int tx, int ty, Visit&& visit) {
+  const int sx = tx > 0 ? 1 : (tx < 0 ? -1 : 0);
+  const int sy = ty > 0 ? 1 : (ty < 0 ? -1 : 0);
+  const long ax = std::abs(tx), ay = std::abs(ty);
+  long kx = 0, ky = 0;  // crossings taken along x and y
+  int cx = 0, cy = 0;
+  while (cx != tx || cy != ty) {
+    // Next crossing parameters: t_x = (2kx+1)/(2ax), t_y = (2ky+1)/(2ay); compare cross-multiplied.
+    const long lhs = ax == 0 ? -1 : (2 * kx + 1) * ay;  // ∝ t_x (−1: never)
+    const long rhs = ay == 0 ? -1 : (2 * ky + 1) * ax;  // ∝ t_y
+    if (rhs < 0 || (lhs >= 0 && lhs < rhs)) {
+      cx += sx;
+      ++kx;
+    } else if (lhs < 0 || rhs < lhs) {
+      cy += sy;
+      ++ky;
+    } else {  // through a corner
+      cx += sx;
+      cy += sy;
+      ++kx;
+      ++ky;
+    }
+    if (!visit(cx, cy)) return;
+  }
+}
+
+using v8f = float __attribute__((vector_size(32)));
+using v8i = std::int32_t __attribute__((vector_size(32)));
+
+/// The radial viewshed for kLanes = 16 consecutive sensing cells (two vectors of eight): returns
+/// per lane Σ I_cell over the observable owned cells of the ray trie. `hg` and `blk` point at the
+/// first lane's cell in the padded arrays (lane l at +l); `zo` and `h0` are the lanes' sensor
+/// heights and ground elevations; `stack` holds 4·8 floats per trie depth (the ray state at branch
+/// nodes).
+__attribute__((target_clones("avx2", "default"))) void viewshedLanes(
+    const float* hg, const float* blk, const std::int32_t* offset, const float* inv_dist,
+    const float* target_inv, const std::int32_t* depth, const std::uint8_t* branch,
+    std::int32_t n_nodes, const float* zo_in, const float* h0_in, float* stack, float* out) {
+  v8f zo0, zo1, h00, h01;
+  std::memcpy(&zo0, zo_in, sizeof zo0);
+  std::memcpy(&zo1, zo_in + 8, sizeof zo1);
+  std::memcpy(&h00, h0_in, sizeof h00);
+  std::memcpy(&h01, h0_in + 8, sizeof h01);
+  const v8f zero = {0, 0, 0, 0, 0, 0, 0, 0};
+  const float inf = std::numeric_limits<float>::infinity();
+  const v8f neg_inf = {-inf, -inf, -inf, -inf, -inf, -inf, -inf, -inf};
+  // Ray state: the largest blocker slope so far (m) and the last known elevation (h).
+  v8f m0 = neg_inf, m1 = neg_inf, h0 = h00, h1 = h01;
+  std::memcpy(stack + 0, &m0, sizeof m0);
+  std::memcpy(stack + 8, &m1, sizeof m1);
+  std::memcpy(stack + 16, &h0, sizeof h0);
+  std::memcpy(stack + 24, &h1, sizeof h1);
+  v8f acc0 = zero, acc1 = zero;
+  std::int32_t prev = 0;
+  for (std::int32_t k = 0; k < n_nodes; ++k) {
+    const std::int32_t d = depth[k];
+    if (d != prev + 1) {  // a later child of a branch node: restore the parent's state
+      const float* s = stack + 32 * (d - 1);
+      std::memcpy(&m0, s + 0, sizeof m0);
+      std::memcpy(&m1, s + 8, sizeof m1);
+      std::memcpy(&h0, s + 16, sizeof h0);
+      std::memcpy(&h1, s + 24, sizeof h1);
+    }
+    prev = d;
+    const std::int32_t o = offset[k];
+    const float is = inv_dist[k];
+    const float it = target_inv[k];  // inv_dist where the node owns its cell, NaN elsewhere
+    v8f g0, g1, b0, b1;
+    std::memcpy(&g0, hg + o, sizeof g0);
+    std::memcpy(&g1, hg + o + 8, sizeof g1);
+    std::memcpy(&b0, blk + o, sizeof b0);
+    std::memcpy(&b1, blk + o + 8, sizeof b1);
+    const v8i known0 = b0 == b0, known1 = b1 == b1;
+    // The target test comes before the cell becomes a blocker: an unknown target, assumed at the
+    // last known elevation, is visible iff its slope reaches the largest blocker slope.
+    const v8i vis0 = ((h0 - zo0) * it >= m0) & ~known0;
+    const v8i vis1 = ((h1 - zo1) * it >= m1) & ~known1;
+    acc0 += vis0 ? g0 : zero;
+    acc1 += vis1 ? g1 : zero;
+    const v8f s0 = (b0 - zo0) * is, s1 = (b1 - zo1) * is;  // NaN (unknown) never blocks
+    m0 = s0 > m0 ? s0 : m0;
+    m1 = s1 > m1 ? s1 : m1;
+    h0 = known0 ? g0 : h0;
+    h1 = known1 ? g1 : h1;
+    if (branch[k]) {
+      float* s = stack + 32 * d;
+      std::memcpy(s + 0, &m0, sizeof m0);
+      std::memcpy(s + 8, &m1, sizeof m1);
+      std::memcpy(s + 16, &h0, sizeof h0);
+      std::memcpy(s + 24, &h1, sizeof h1);
+    }
+  }
+  std::memcpy(out, &acc0, sizeof acc0);
+  std::memcpy(out + 8, &acc1, sizeof acc1);
+}
+
+}  // namespace
+
+SpatialGoalOptions SpatialGoalOptions::fromParameters(const Parameters& p) {
+  SpatialGoalOptions o;
+  o.sensor_range = p.get("sensor_range");
+  o.cluster_radius = p.get("cluster_radius");
+  o.cluster_min_cells = p.getInt("cluster_min_cells");
+  o.camera_height = p.get("camera_height");
+  o.gain_stride = p.getInt("gain_stride");
+  return o;
+}
+
+SpatialGoals::SpatialGoals(const SpatialGoalOptions& options) : options_(options) {}
+
+Layer SpatialGoals::computeCellGain(const ElevationGrid& grid,
+                                    const std::array<double, 4>& bounds_xyxy) {
+  const auto& g = grid.geometry();
+  const int w = g.width, hgt = g.height;
+  const float* h = grid.elevation().data();
+  const float* unobs = grid.unobservable().data();
+  Layer out = Layer::Zero(w, hgt);
+  float* o = out.data();
+  for (int iy = 0; iy < hgt; ++iy) {
+    const double y = g.origin.y() + (iy + 0.5) * g.resolution;
+    if (y < bounds_xyxy[1] || y > bounds_xyxy[3]) continue;
+    for (int ix = 0; ix < w; ++ix) {
+      const int i = iy * w + ix;
+      if (std::isfinite(h[i]) || unobs[i] != 0.0f) continue;
+      const double x = g.origin.x() + (ix + 0.5) * g.resolution;
+      if (x < bounds_xyxy[0] || x > bounds_xyxy[2]) continue;
+      int k = 0;  // unknown 8-neighbours inside the grid
+      for (int ny = std::max(iy - 1, 0); ny <= std::min(iy + 1, hgt - 1); ++ny)
+        for (int nx = std::max(ix - 1, 0); nx <= std::min(ix + 1, w - 1); ++nx)
+          if ((nx != ix || ny != iy) && !std::isfinite(h[ny * w + nx])) ++k;
+      o[i] = static_cast<float>(k + 1) / 9.0f;  // Eq. 10
+    }
+  }
+  return out;
+}
+
+void SpatialGoals::prepareRays(double radius_cells, double resolution) {
+  const int R = static_cast<int>(std::floor(radius_cells + 1e-9));
+  const double r2 = radius_cells * radius_cells + 1e-9;
+  auto inDisc = [&](int x, int y) { return double(x) * x + double(y) * y <= r2; };
+  const int side = 2 * R + 1;
+  auto idx = [&](int x, int y) { return (y + R) * side + (x + R); };
+
+  // Perimeter of the disc: disc cells with a 4-neighbour outside; rays sorted by angle.
+  std::vector<std::array<int, 2>> targets;
+  for (int y = -R; y <= R; ++y)
+    for (int x = -R; x <= R; ++x)
+      if (inDisc(x, y) && (x != 0 || y != 0) &&
+          (!inDisc(x + 1, y) || !inDisc(x - 1, y) || !inDisc(x, y + 1) || !inDisc(x, y - 1)))
+        targets.push_back({x, y});
+  std::sort(targets.begin(), targets.end(), [](const auto& a, const auto& b) {
+    return std::atan2(double(a[1]), double(a[0])) < std::atan2(double(b[1]), double(b[0]));
+  });
+
+  // Each disc cell is owned by the traversing ray closest to its centre direction.
+  std::vector<double> best(static_cast<std::size_t>(side) * side,
+                           std::numeric_limits<double>::infinity());
+  std::vector<std::int64_t> owner_step(best.size(), -1);
+  std::vector<std::vector<std::array<int, 2>>> ray_cells;
+  auto addRay = [&](int tx, int ty) {
+    const double norm = std::hypot(double(tx), double(ty));
+    std::vector<std::array<int, 2>> cells;
+    traverse(tx, ty, [&](int cx, int cy) {
+      cells.push_back({cx, cy});
+      return true;
+    });
+    const auto r = static_cast<std::int64_t>(ray_cells.size());
+    for (std::size_t s = 0; s < cells.size(); ++s) {
+      const int cx = cells[s][0], cy = cells[s][1];
+      if (!inDisc(cx, cy)) continue;
+      // sin of the angle between the ray and the cell's direction
+      const double off = std::abs(double(tx) * cy - double(ty) * cx) / (norm * std::hypot(cx, cy));
+      const auto i = static_cast<std::size_t>(idx(cx, cy));
+      if (off < best[i] - 1e-12) {
+        best[i] = off;
+        owner_step[i] = (r << 20) | static_cast<std::int64_t>(s);
+      }
+    }
+    ray_cells.push_back(std::move(cells));
+  };
+  for (const auto& t : targets) addRay(t[0], t[1]);
+  // Cells no perimeter ray crosses get a ray of their own.
+  for (int y = -R; y <= R; ++y)
+    for (int x = -R; x <= R; ++x)
+      if (inDisc(x, y) && (x != 0 || y != 0) && owner_step[static_cast<std::size_t>(idx(x, y))] < 0)
+        addRay(x, y);
+
+  // Mark the owned steps, then merge the rays (each up to its last owned cell) into a trie.
+  std::vector<std::vector<std::uint8_t>> owned(ray_cells.size());
+  for (std::size_t r = 0; r < ray_cells.size(); ++r) owned[r].assign(ray_cells[r].size(), 0);
+  for (std::size_t i = 0; i < owner_step.size(); ++i)
+    if (owner_step[i] >= 0)
+      owned[static_cast<std::size_t>(owner_step[i] >> 20)]
+           [static_cast<std::size_t>(owner_step[i] & ((1 << 20) - 1))] = 1;
+  struct Node {
+    int dx, dy;
+    bool owned;
+    std::vector<int> children;
+  };
+  std::vector<Node> nodes{{0, 0, false, {}}};
+  for (std::size_t r = 0; r < ray_cells.size(); ++r) {
+    std::size_t last = 0;
+    bool any = false;
+    for (std::size_t s = 0; s < owned[r].size(); ++s)
+      if (owned[r][s]) {
+        last = s;
+        any = true;
+      }
+    if (!any) continue;
+    int cur = 0;
+    for (std::size_t s = 0; s <= last; ++s) {
+      const int cx = ray_cells[r][s][0], cy = ray_cells[r][s][1];
+      int next = -1;
+      for (const int c : nodes[static_cast<std::size_t>(cur)].children)
+        if (nodes[static_cast<std::size_t>(c)].dx == cx &&
+            nodes[static_cast<std::size_t>(c)].dy == cy)
+          next = c;
+      if (next < 0) {
+        next = static_cast<int>(nodes.size());
+        nodes.push_back({cx, cy, false, {}});
+        nodes[static_cast<std::size_t>(cur)].children.push_back(next);
+      }
+      if (owned[r][s]) nodes[static_cast<std::size_t>(next)].owned = true;
+      cur = next;
+    }
+  }
+  rays_ = RayTrie{};
+  rays_.radius_cells = radius_cells;
+  rays_.resolution = resolution;
+  // Depth-first pre-order (children in ray order, i.e. by angle).
+  std::vector<std::pair<int, int>> todo;  // (node, depth)
+  const auto& root_children = nodes[0].children;
+  for (auto it = root_children.rbegin(); it != root_children.rend(); ++it)
+    todo.emplace_back(*it, 1);
+  while (!todo.empty()) {
+    const auto [n, d] = todo.back();
+    todo.pop_back();
+    const Node& node = nodes[static_cast<std::size_t>(n)];
+    rays_.dx.push_back(node.dx);
+    rays_.dy.push_back(node.dy);
+    rays_.depth.push_back(d);
+    rays_.max_depth = std::max(rays_.max_depth, d);
+    rays_.inv_dist.push_back(static_cast<float>(1.0 / (resolution * std::hypot(node.dx, node.dy))));
+    rays_.owner.push_back(node.owned ? 1.0f : 0.0f);
+    rays_.target_inv.push_back(node.owned ? rays_.inv_dist.back()
+                                          : std::numeric_limits<float>::quiet_NaN());
+    rays_.branch.push_back(node.children.size() > 1 ? 1 : 0);
+    for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
+      todo.emplace_back(*it, d + 1);
+  }
+}
+
+std::size_t SpatialGoals::paddedIndex(int X, int Y) const {
+  return (static_cast<std::size_t>(X % stride_) * padded_height_ + static_cast<std::size_t>(Y)) *
+             static_cast<std::size_t>(pitch_) +
+         static_cast<std::size_t>(X / stride_);
+}
+
+void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_gain, int stride) {
+  const auto& g = grid.geometry();
+  const double radius_cells = options_.sensor_range / g.resolution;
+  stride_ = std::max(stride, 1);
+  pad_ = (static_cast<int>(std::ceil(radius_cells)) + 2 + stride_ - 1) / stride_ * stride_;
+  padded_height_ = g.height + 2 * pad_;
+  const int padded_width = g.width + 2 * pad_;
+  pitch_ = (padded_width + stride_ - 1) / stride_ + kLanes;
+  const auto n = static_cast<std::size_t>(stride_) * padded_height_ * pitch_;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  pad_hg_.assign(n, 0.0f);
+  pad_blk_.assign(n, nan);
+  const float* h = grid.elevation().data();
+  const float* var = grid.elevationVariance().data();
+  const float* cg = cell_gain.data();
+  const auto k = static_cast<float>(options_.blocker_sigmas);
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const int i = iy * g.width + ix;
+      const std::size_t p = paddedIndex(ix + pad_, iy + pad_);
+      if (std::isfinite(h[i])) {
+        pad_hg_[p] = h[i];
+        pad_blk_[p] = h[i] - k * std::sqrt(std::max(var[i], 0.0f));
+      } else {
+        pad_hg_[p] = cg[i];
+      }
+    }
+  // The trie is cached for one (radius, resolution); its offsets follow the padded layout.
+  if (rays_.radius_cells != radius_cells || rays_.resolution != g.resolution) {
+    prepareRays(radius_cells, g.resolution);
+    stack_.assign(static_cast<std::size_t>(rays_.max_depth + 1) * 32, 0.0f);
+    rays_.layout = {-1, -1, -1};
+  }
+  const std::array<int, 3> layout{stride_, padded_height_, pitch_};
+  if (rays_.layout != layout) {
+    rays_.offset.resize(rays_.dx.size());
+    for (std::size_t s = 0; s < rays_.dx.size(); ++s) {
+      // Cell (X0 + dx, Y0 + dy) relative to a lattice cell X0 ≡ 0 (mod stride).
+      const int dx = rays_.dx[s], dy = rays_.dy[s];
+      const int pm = ((dx % stride_) + stride_) % stride_;
+      const int fd = (dx - pm) / stride_;
+      rays_.offset[s] = (pm * padded_height_ + dy) * pitch_ + fd;
+    }
+    rays_.layout = layout;
+  }
+}
+
+Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Layer& cell_gain,
+                                           const Layer& candidates) {
+  const auto& g = grid.geometry();
+  const int w = g.width, hgt = g.height;
+  if (candidates.rows() != w || candidates.cols() != hgt)
+    throw InvalidInput("spatial goals: candidate layer is " + std::to_string(candidates.rows()) +
+                       " x " + std::to_string(candidates.cols()) + ", the grid " +
+                       std::to_string(w) + " x " + std::to_string(hgt));
+  Layer out = Layer::Zero(w, hgt);
+  const int s = std::max(options_.gain_stride, 1);
+  preparePadded(grid, cell_gain, s);
+  const double radius_cells = options_.sensor_range / g.resolution;
+
+  // Only candidates within r_sensor (plus the lattice spacing) of a counting cell gain anything.
+  cv::Mat counting(hgt, w, CV_8U);
+  bool any_counting = false;
+  const float* cg = cell_gain.data();
+  for (int i = 0; i < w * hgt; ++i) {
+    const bool c = cg[i] > 0.0f;
+    counting.data[i] = c ? 0 : 255;
+    any_counting |= c;
+  }
+  if (!any_counting) return out;
+  cv::Mat dist;
+  cv::distanceTransform(counting, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+
+  const float* h = grid.elevation().data();
+  const float* cand = candidates.data();
+  const float* dist_p = dist.ptr<float>();
+  const auto cam = static_cast<float>(options_.camera_height);
+  const auto reach = static_cast<float>(radius_cells + 1.5 * (s - 1) + 1e-6);
+  // Lattice block (bx, by) covers cells [bx·s, bx·s + s) × [by·s, by·s + s) and is sensed from its
+  // lattice cell (bx·s, by·s); it is active when that cell is known and the block holds a
+  // candidate within reach of a counting cell.
+  const int bw = (w + s - 1) / s, bh = (hgt + s - 1) / s;
+  auto blockActive = [&](int bx, int by) {
+    const int x0 = bx * s, y0 = by * s;
+    if (!std::isfinite(h[y0 * w + x0])) return false;
+    for (int y = y0; y < std::min(y0 + s, hgt); ++y)
+      for (int x = x0; x < std::min(x0 + s, w); ++x) {
+        const int i = y * w + x;
+        if (cand[i] > 0.5f && std::isfinite(h[i]) && dist_p[i] <= reach) return true;
+      }
+    return false;
+  };
+  const auto n_nodes = static_cast<std::int32_t>(rays_.dx.size());
+  alignas(32) float zo[kLanes], h0[kLanes], acc[kLanes];
+  float* o = out.data();
+  std::vector<std::uint8_t> row_active(static_cast<std::size_t>(bw) + kLanes, 0);
+  for (int by = 0; by < bh; ++by) {
+    for (int bx = 0; bx < bw; ++bx) row_active[static_cast<std::size_t>(bx)] = blockActive(bx, by);
+    const int y0 = by * s;
+    int bx = 0;
+    while (bx < bw) {
+      if (!row_active[static_cast<std::size_t>(bx)]) {
+        ++bx;
+        continue;
+      }
+      for (int l = 0; l < kLanes; ++l) {
+        const bool on = row_active[static_cast<std::size_t>(bx + l)] != 0;
+        const float hl = on ? h[y0 * w + (bx + l) * s] : std::numeric_limits<float>::quiet_NaN();
+        h0[l] = hl;
+        zo[l] = hl + cam;
+      }
+      const std::size_t base = paddedIndex(bx * s + pad_, y0 + pad_);
+      viewshedLanes(pad_hg_.data() + base, pad_blk_.data() + base, rays_.offset.data(),
+                    rays_.inv_dist.data(), rays_.target_inv.data(), rays_.depth.data(),
+                    rays_.branch.data(), n_nodes, zo, h0, stack_.data(), acc);
+      for (int l = 0; l < kLanes && bx + l < bw; ++l) {
+        if (!row_active[static_cast<std::size_t>(bx + l)]) continue;
+        const int x0 = (bx + l) * s;
+        for (int y = y0; y < std::min(y0 + s, hgt); ++y)
+          for (int x = x0; x < std::min(x0 + s, w); ++x) {
+            const int i = y * w + x;
+            if (cand[i] > 0.5f && std::isfinite(h[i])) o[i] = acc[l];
+          }
+      }
+      bx += kLanes;
+    }
+  }
+  return out;
+}
+
+CellIndex SpatialGoals::sensingCell(const ElevationGrid& grid, const CellIndex& cell) const {
+  const int s = std::max(options_.gain_stride, 1);
+  const CellIndex lattice((cell.x() / s) * s, (cell.y() / s) * s);
+  return grid.isKnown(lattice) ? lattice : cell;
+}
+
+void SpatialGoals::forEachObservable(const ElevationGrid& grid, const Layer& cell_gain,
+                                     const CellIndex& from,
+                                     const std::function<void(const CellIndex&, float)>& visit) {
+  const auto& g = grid.geometry();
+  if (!grid.isKnown(from)) return;
+  preparePadded(grid, cell_gain, 1);
+  const float h0 = grid.elevation()(from.x(), from.y());
+  const float zo = h0 + static_cast<float>(options_.camera_height);
+  const std::size_t base = paddedIndex(from.x() + pad_, from.y() + pad_);
+  // The same trie walk as viewshedLanes, one lane.
+  std::vector<float> max_slope(static_cast<std::size_t>(rays_.max_depth) + 1);
+  std::vector<float> last_h(max_slope.size());
+  max_slope[0] = -std::numeric_limits<float>::infinity();
+  last_h[0] = h0;
+  for (std::size_t k = 0; k < rays_.dx.size(); ++k) {
+    const auto d = static_cast<std::size_t>(rays_.depth[k]);
+    const std::size_t i = base + static_cast<std::size_t>(rays_.offset[k]);
+    const float is = rays_.inv_dist[k];
+    const float hg = pad_hg_[i], b = pad_blk_[i];
+    const bool known = b == b;
+    if (!known && rays_.owner[k] != 0.0f && hg > 0.0f &&
+        (last_h[d - 1] - zo) * is >= max_slope[d - 1]) {
+      const CellIndex c(from.x() + rays_.dx[k], from.y() + rays_.dy[k]);
+      if (g.contains(c)) visit(c, hg);
+    }
+    const float bs = (b - zo) * is;
+    max_slope[d] = bs > max_slope[d - 1] ? bs : max_slope[d - 1];
+    last_h[d] = known ? hg : last_h[d - 1];
+  }
+}
+
+bool SpatialGoals::observable(const ElevationGrid& grid, const CellIndex& from,
+                              const CellIndex& to) const {
+  const auto& g = grid.geometry();
+  if (!grid.isKnown(from) || !g.contains(to)) return false;
+  const float* h = grid.elevation().data();
+  const float* var = grid.elevationVariance().data();
+  const float h0 = h[g.linear(from)];
+  const float zo = h0 + static_cast<float>(options_.camera_height);
+  const auto k = static_cast<float>(options_.blocker_sigmas);
+  const int tx = to.x() - from.x(), ty = to.y() - from.y();
+  if (tx == 0 && ty == 0) return true;
+  float max_slope = -std::numeric_limits<float>::infinity();
+  float last_h = h0;
+  bool visible = false;
+  traverse(tx, ty, [&](int cx, int cy) {
+    const int x = from.x() + cx, y = from.y() + cy;
+    const float is = static_cast<float>(1.0 / (g.resolution * std::hypot(cx, cy)));
+    if (cx == tx && cy == ty) {
+      visible = (last_h - zo) * is >= max_slope;
+      return false;
+    }
+    if (!g.contains(x, y)) return true;  // outside the grid: unknown, does not block
+    const int i = g.linear(x, y);
+    if (std::isfinite(h[i])) {
+      const float bs = (h[i] - k * std::sqrt(std::max(var[i], 0.0f)) - zo) * is;
+      if (bs > max_slope) max_slope = bs;
+      last_h = h[i];
+    }
+    return true;
+  });
+  return visible;
+}
+
+Layer SpatialGoals::computeInformationGainNaive(const ElevationGrid& grid, const Layer& cell_gain,
+                                                const Layer& candidates) const {
+  const auto& g = grid.geometry();
+  const int w = g.width, hgt = g.height;
+  Layer out = Layer::Zero(w, hgt);
+  const double rc = options_.sensor_range / g.resolution;
+  const int R = static_cast<int>(std::floor(rc + 1e-9));
+  const double r2 = rc * rc + 1e-9;
+  const float* h = grid.elevation().data();
+  const float* cand = candidates.data();
+  for (int iy = 0; iy < hgt; ++iy)
+    for (int ix = 0; ix < w; ++ix) {
+      if (!(cand[iy * w + ix] > 0.5f) || !std::isfinite(h[iy * w + ix])) continue;
+      float sum = 0.0f;
+      for (int y = std::max(iy - R, 0); y <= std::min(iy + R, hgt - 1); ++y)
+        for (int x = std::max(ix - R, 0); x <= std::min(ix + R, w - 1); ++x) {
+          const double dx = x - ix, dy = y - iy;
+          if (dx * dx + dy * dy > r2) continue;
+          const float gv = cell_gain(x, y);
+          if (gv > 0.0f && observable(grid, CellIndex(ix, iy), CellIndex(x, y))) sum += gv;
+        }
+      out(ix, iy) = sum;
+    }
+  return out;
+}
+
+std::vector<CellIndex> SpatialGoals::clusterRepresentatives(const Layer& gain, double radius_cells,
+                                                            int min_cells) {
+  const int w = static_cast<int>(gain.rows()), hgt = static_cast<int>(gain.cols());
+  const float* gv = gain.data();
+  std::vector<std::int32_t> order;
+  for (int i = 0; i < w * hgt; ++i)
+    if (gv[i] > 0.0f) order.push_back(i);
+  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
+    return gv[a] > gv[b] || (gv[a] == gv[b] && a < b);
+  });
+  std::vector<std::uint8_t> in_e(static_cast<std::size_t>(w) * hgt, 0);
+  for (const auto i : order) in_e[static_cast<std::size_t>(i)] = 1;
+  const int R = static_cast<int>(std::floor(std::max(radius_cells, 0.0) + 1e-9));
+  const double r2 = radius_cells * radius_cells + 1e-9;
+  std::vector<CellIndex> goals;
+  for (const auto i : order) {
+    if (!in_e[static_cast<std::size_t>(i)]) continue;
+    const int cx = i % w, cy = i / w;
+    int members = 0;
+    for (int y = std::max(cy - R, 0); y <= std::min(cy + R, hgt - 1); ++y)
+      for (int x = std::max(cx - R, 0); x <= std::min(cx + R, w - 1); ++x) {
+        const double dx = x - cx, dy = y - cy;
+        auto& flag = in_e[static_cast<std::size_t>(y) * w + x];
+        if (flag && dx * dx + dy * dy <= r2) {
+          flag = 0;
+          ++members;
+        }
+      }
+    if (members >= min_cells) goals.emplace_back(cx, cy);
+  }
+  return goals;
+}
+
+std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const Layer& candidates,
+                                              const std::array<double, 4>& bounds_xyxy) {
+  if (bounds_xyxy[0] > bounds_xyxy[2] || bounds_xyxy[1] > bounds_xyxy[3])
+    throw InvalidConfig("bounds: xmin > xmax or ymin > ymax (" + std::to_string(bounds_xyxy[0]) +
+                        ", " + std::to_string(bounds_xyxy[1]) + ", " +
+                        std::to_string(bounds_xyxy[2]) + ", " + std::to_string(bounds_xyxy[3]) +
+                        ")");
+  bounds_ = bounds_xyxy;
+  cell_gain_ = computeCellGain(grid, bounds_xyxy);
+  information_gain_ = computeInformationGain(grid, cell_gain_, candidates);
+  goals_ = clusterRepresentatives(information_gain_,
+                                  options_.cluster_radius / grid.geometry().resolution,
+                                  options_.cluster_min_cells);
+  return goals_;
+}
+
+void SpatialGoals::retire(const CellIndex& goal, ElevationGrid& grid) {
+  const Layer gain = computeCellGain(grid, bounds_);
+  std::vector<CellIndex> cells;
+  forEachObservable(grid, gain, sensingCell(grid, goal),
+                    [&](const CellIndex& c, float) { cells.push_back(c); });
+  for (const auto& c : cells) grid.markUnobservable(c);
+  ++retired_count_;
+}
+
+}  // namespace travex::mapping

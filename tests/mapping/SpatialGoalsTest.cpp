@@ -1,0 +1,322 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "travex/core/Error.hpp"
+#include "travex/core/Random.hpp"
+#include "travex/mapping/SpatialGoals.hpp"
+
+using travex::CellIndex;
+using travex::GridGeometry;
+using travex::Layer;
+using travex::Position2;
+using travex::mapping::ElevationGrid;
+using travex::mapping::kNoBounds;
+using travex::mapping::SpatialGoalOptions;
+using travex::mapping::SpatialGoals;
+
+namespace {
+
+/// A grid whose known cells are given by `height(ix, iy)` (NaN = leave unknown), one point of
+/// variance 1e-4 m² per known cell.
+ElevationGrid makeGrid(const GridGeometry& g, const std::function<double(int, int)>& height) {
+  ElevationGrid grid(g, {});
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const double z = height(ix, iy);
+      if (std::isnan(z)) continue;
+      const Position2 p = g.center(ix, iy);
+      grid.addPoint({p.x(), p.y(), z}, 1e-4f, nullptr, 0.0);
+    }
+  grid.endCloud();
+  return grid;
+}
+
+Layer onlyCandidate(const GridGeometry& g, int ix, int iy) {
+  Layer c = Layer::Zero(g.width, g.height);
+  c(ix, iy) = 1.0f;
+  return c;
+}
+
+/// Known cells that are passable and whose 3×3 block is known (a stand-in for planning's valid
+/// robot positions).
+Layer knownCandidates(const ElevationGrid& grid) {
+  const auto& g = grid.geometry();
+  Layer c = Layer::Zero(g.width, g.height);
+  for (int iy = 1; iy + 1 < g.height; ++iy)
+    for (int ix = 1; ix + 1 < g.width; ++ix) {
+      bool ok = true;
+      for (int y = iy - 1; y <= iy + 1; ++y)
+        for (int x = ix - 1; x <= ix + 1; ++x) ok = ok && grid.isKnown(x, y);
+      if (ok) c(ix, iy) = 1.0f;
+    }
+  return c;
+}
+
+}  // namespace
+
+TEST(SpatialGoals, OptionsFromParameters) {
+  travex::Parameters small(travex::Profile::Small), large(travex::Profile::Large);
+  const auto s = SpatialGoalOptions::fromParameters(small);
+  EXPECT_DOUBLE_EQ(s.sensor_range, 2.5);
+  EXPECT_DOUBLE_EQ(s.cluster_radius, 0.5);
+  EXPECT_EQ(s.cluster_min_cells, 10);
+  EXPECT_DOUBLE_EQ(s.camera_height, 0.30);
+  const auto l = SpatialGoalOptions::fromParameters(large);
+  EXPECT_DOUBLE_EQ(l.sensor_range, 10.0);
+  EXPECT_DOUBLE_EQ(l.cluster_radius, 2.0);
+}
+
+TEST(SpatialGoals, CellGainOnAKnownBorder) {
+  // Known for ix ≤ 3, unknown for ix ≥ 4, 1 m cells.
+  const GridGeometry g{1.0, Position2::Zero(), 8, 6};
+  const auto grid = makeGrid(g, [](int ix, int) { return ix <= 3 ? 0.0 : NAN; });
+  const Layer cg = SpatialGoals::computeCellGain(grid, kNoBounds);
+  for (int iy = 0; iy < g.height; ++iy) {
+    const bool edge = iy == 0 || iy == g.height - 1;
+    for (int ix = 0; ix <= 3; ++ix) EXPECT_EQ(cg(ix, iy), 0.0f);  // known cells score 0
+    // Column 4: 3 known neighbours (2 on the edge rows), the rest unknown: k = 5 (k = 3).
+    EXPECT_FLOAT_EQ(cg(4, iy), edge ? 4.0f / 9.0f : 6.0f / 9.0f) << iy;
+    // Column 5: all neighbours unknown: k = 8 (5 on the edge rows).
+    EXPECT_FLOAT_EQ(cg(5, iy), edge ? 6.0f / 9.0f : 1.0f) << iy;
+    // Column 7 is the grid's last: k = 5 (3 in the corners).
+    EXPECT_FLOAT_EQ(cg(7, iy), edge ? 4.0f / 9.0f : 6.0f / 9.0f) << iy;
+  }
+}
+
+TEST(SpatialGoals, ModelGainOnAKnownBorderIsHandComputed) {
+  // Flat known ground for ix ≤ 3; r_sensor = 2 cells: the disc around (3, 3) holds the unknown
+  // cells (4, 2), (4, 3), (4, 4) with I_cell = 6/9 each and (5, 3) with I_cell = 1 → I_model = 3.
+  const GridGeometry g{1.0, Position2::Zero(), 8, 7};
+  const auto grid = makeGrid(g, [](int ix, int) { return ix <= 3 ? 0.0 : NAN; });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 2.0;
+  opt.cluster_min_cells = 1;
+  SpatialGoals goals(opt);
+  const auto cand = onlyCandidate(g, 3, 3);
+  const auto out = goals.identify(grid, cand, kNoBounds);
+  EXPECT_NEAR(goals.informationGain()(3, 3), 3.0f, 1e-5f);
+  EXPECT_EQ(goals.informationGain()(2, 3), 0.0f);  // not a candidate
+  const Layer naive = goals.computeInformationGainNaive(grid, goals.cellGain(), cand);
+  EXPECT_NEAR(naive(3, 3), 3.0f, 1e-5f);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE((out[0] == CellIndex(3, 3)).all());
+  // From (1, 3) the disc reaches only (3, y): all known → nothing to gain.
+  goals.identify(grid, onlyCandidate(g, 1, 3), kNoBounds);
+  EXPECT_EQ(goals.informationGain()(1, 3), 0.0f);
+  EXPECT_TRUE(goals.goals().empty());
+}
+
+TEST(SpatialGoals, ModelGainSumsEveryUnknownCellInRangeOnOpenGround) {
+  // A known 5 × 5 patch in an unknown 41 × 41 grid: with nothing that blocks, I_model is the sum
+  // of I_cell over the whole disc (unknown cells never block).
+  const GridGeometry g{0.1, Position2::Zero(), 41, 41};
+  const auto grid = makeGrid(g, [](int ix, int iy) {
+    return std::abs(ix - 20) <= 2 && std::abs(iy - 20) <= 2 ? 0.0 : NAN;
+  });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.5;
+  SpatialGoals goals(opt);
+  goals.identify(grid, onlyCandidate(g, 20, 20), kNoBounds);
+  double expected = 0.0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix)
+      if ((ix - 20) * (ix - 20) + (iy - 20) * (iy - 20) <= 15 * 15 + 1e-9)
+        expected += goals.cellGain()(ix, iy);
+  EXPECT_GT(expected, 600.0);
+  EXPECT_NEAR(goals.informationGain()(20, 20), expected, 1e-3 * expected);
+}
+
+TEST(SpatialGoals, OcclusionBehindAWallIsNotCounted) {
+  // Flat ground ix ≤ 9, a 1 m wall (taller than the 0.3 m camera) at ix = 10..11 across the whole
+  // grid, unknown beyond; an unknown hole in front of the wall at (5..6, 12..13).
+  const GridGeometry g{0.1, Position2::Zero(), 30, 30};
+  auto height = [](int ix, int iy) {
+    if (ix >= 5 && ix <= 6 && iy >= 12 && iy <= 13) return double(NAN);
+    if (ix <= 9) return 0.0;
+    if (ix <= 11) return 1.0;
+    return double(NAN);
+  };
+  const auto grid = makeGrid(g, height);
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.5;
+  opt.cluster_min_cells = 1;
+  SpatialGoals goals(opt);
+  const CellIndex from(4, 14);
+  goals.identify(grid, onlyCandidate(g, from.x(), from.y()), kNoBounds);
+  double in_front = 0.0, behind = 0.0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const int dx = ix - from.x(), dy = iy - from.y();
+      if (dx * dx + dy * dy > 15 * 15) continue;
+      (ix <= 9 ? in_front : behind) += goals.cellGain()(ix, iy);
+    }
+  ASSERT_GT(behind, 10.0);
+  EXPECT_NEAR(in_front, 4.0 * 4.0 / 9.0, 1e-5);  // the 2 × 2 hole: k = 3 unknown neighbours each
+  EXPECT_NEAR(goals.informationGain()(from.x(), from.y()), in_front, 1e-4);
+  int seen_behind = 0;
+  goals.forEachObservable(grid, goals.cellGain(), from, [&](const CellIndex& c, float) {
+    if (c.x() > 9) ++seen_behind;
+  });
+  EXPECT_EQ(seen_behind, 0);
+  for (int iy = 0; iy < g.height; ++iy)
+    EXPECT_FALSE(goals.observable(grid, from, CellIndex(13, iy))) << iy;
+  EXPECT_TRUE(goals.observable(grid, from, CellIndex(5, 12)));
+
+  // Without the wall (flat ground up to ix = 11) the cells behind count.
+  const auto open = makeGrid(g, [&](int ix, int iy) {
+    const double z = height(ix, iy);
+    return std::isnan(z) ? z : 0.0;
+  });
+  goals.identify(open, onlyCandidate(g, from.x(), from.y()), kNoBounds);
+  EXPECT_GT(goals.informationGain()(from.x(), from.y()), in_front + 10.0);
+}
+
+TEST(SpatialGoals, LowObstaclesAndTheTwoSigmaRule) {
+  // A 0.1 m kerb below the 0.3 m camera never blocks (the ground beyond is assumed at the kerb's
+  // height); a bump of 2σ above flat ground on the line of sight does not block either.
+  const GridGeometry g{0.1, Position2::Zero(), 30, 5};
+  SpatialGoalOptions opt;
+  opt.sensor_range = 2.5;
+  SpatialGoals goals(opt);
+  const auto kerb = makeGrid(g, [](int ix, int) { return ix <= 9 ? 0.0 : ix <= 11 ? 0.1 : NAN; });
+  EXPECT_TRUE(goals.observable(kerb, CellIndex(2, 2), CellIndex(20, 2)));
+  // Tall block: 0.6 m at ix = 10..11.
+  const auto tall = makeGrid(g, [](int ix, int) { return ix <= 9 ? 0.0 : ix <= 11 ? 0.6 : NAN; });
+  EXPECT_FALSE(goals.observable(tall, CellIndex(2, 2), CellIndex(20, 2)));
+}
+
+TEST(SpatialGoals, UnknownCellsOutsideTheBoundsNeverCount) {
+  const GridGeometry g{0.1, Position2::Zero(), 40, 20};
+  const auto grid = makeGrid(g, [](int ix, int) { return ix <= 15 ? 0.0 : NAN; });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.0;
+  SpatialGoals goals(opt);
+  const std::array<double, 4> bounds{0.0, 0.0, 2.0, 2.0};  // x ≤ 2.0 m: cells ix ≤ 19
+  goals.identify(grid, onlyCandidate(g, 14, 10), bounds);
+  double expected = 0.0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const bool inside = g.center(ix, iy).x() <= 2.0;
+      if (!inside) EXPECT_EQ(goals.cellGain()(ix, iy), 0.0f) << ix;
+      if (inside && ix >= 16) EXPECT_GT(goals.cellGain()(ix, iy), 0.0f) << ix;
+      if ((ix - 14) * (ix - 14) + (iy - 10) * (iy - 10) <= 100)
+        expected += goals.cellGain()(ix, iy);
+    }
+  EXPECT_NEAR(goals.informationGain()(14, 10), expected, 1e-4);
+  // Everything unknown outside the bounds: nothing to gain.
+  goals.identify(grid, onlyCandidate(g, 14, 10), {0.0, 0.0, 1.6, 2.0});
+  EXPECT_EQ(goals.informationGain()(14, 10), 0.0f);
+  EXPECT_THROW(goals.identify(grid, onlyCandidate(g, 14, 10), {1.0, 0.0, 0.0, 1.0}),
+               travex::InvalidConfig);
+  EXPECT_THROW(goals.identify(grid, Layer::Zero(3, 3), kNoBounds), travex::InvalidInput);
+}
+
+TEST(SpatialGoals, RetiringAGoalDropsItsGainToZero) {
+  const GridGeometry g{0.1, Position2::Zero(), 40, 40};
+  // Known floor ix ≤ 19 with an unknown pit inside it (a hole the sensor cannot see into).
+  const auto base = makeGrid(g, [](int ix, int iy) {
+    if (ix >= 8 && ix <= 10 && iy >= 8 && iy <= 10) return double(NAN);
+    return ix <= 19 ? 0.0 : NAN;
+  });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.0;
+  opt.cluster_min_cells = 1;
+  opt.cluster_radius = 0.3;
+  SpatialGoals goals(opt);
+  auto grid = base;
+  const auto cand = knownCandidates(grid);
+  goals.identify(grid, cand, kNoBounds);
+  const CellIndex goal(5, 5);  // sees the pit only
+  const float before = goals.informationGain()(goal.x(), goal.y());
+  // The 3 × 3 pit: centre 9/9, edges 6/9, corners 4/9.
+  EXPECT_NEAR(before, 1.0f + 4 * 6.0f / 9.0f + 4 * 4.0f / 9.0f, 1e-5f);
+  float pit = 0.0f;
+  for (int iy = 8; iy <= 10; ++iy)
+    for (int ix = 8; ix <= 10; ++ix) pit += goals.cellGain()(ix, iy);
+  EXPECT_NEAR(before, pit, 1e-5f);
+  EXPECT_EQ(goals.retiredCount(), 0u);
+  goals.retire(goal, grid);
+  EXPECT_EQ(goals.retiredCount(), 1u);
+  EXPECT_EQ(grid.unobservable().sum(), 9.0f);
+  goals.identify(grid, cand, kNoBounds);
+  EXPECT_EQ(goals.informationGain()(goal.x(), goal.y()), 0.0f);
+  EXPECT_EQ(goals.cellGain()(9, 9), 0.0f);
+  // Cells near the frontier still gain.
+  EXPECT_GT(goals.informationGain()(17, 20), 0.0f);
+}
+
+TEST(SpatialGoals, ClusterRepresentativesAlgorithm3) {
+  Layer gain = Layer::Zero(30, 20);
+  // Blob A: 5 × 5 cells around (5, 5) peaking at (6, 5); blob B: 4 × 4 around (20, 10) peaking at
+  // (21, 11); blob C: 2 cells (below c_min_cells = 10).
+  for (int iy = 3; iy <= 7; ++iy)
+    for (int ix = 3; ix <= 7; ++ix) gain(ix, iy) = 1.0f;
+  gain(6, 5) = 3.0f;
+  for (int iy = 9; iy <= 12; ++iy)
+    for (int ix = 19; ix <= 22; ++ix) gain(ix, iy) = 2.0f;
+  gain(21, 11) = 2.5f;
+  gain(27, 2) = 5.0f;
+  gain(27, 3) = 5.0f;
+  const auto goals = SpatialGoals::clusterRepresentatives(gain, 4.0, 10);
+  ASSERT_EQ(goals.size(), 2u);
+  EXPECT_TRUE((goals[0] == CellIndex(6, 5)).all());
+  EXPECT_TRUE((goals[1] == CellIndex(21, 11)).all());
+  // A small radius splits blob A: every representative is ≥ radius from the others.
+  const auto many = SpatialGoals::clusterRepresentatives(gain, 1.5, 1);
+  EXPECT_GT(many.size(), 4u);
+  for (std::size_t a = 0; a < many.size(); ++a)
+    for (std::size_t b = a + 1; b < many.size(); ++b)
+      EXPECT_GT((many[a] - many[b]).cast<double>().matrix().norm(), 1.5);
+  EXPECT_TRUE(SpatialGoals::clusterRepresentatives(Layer::Zero(5, 5), 2.0, 1).empty());
+}
+
+TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {
+  // Random rough terrain with walls and holes; every known cell a candidate.
+  const GridGeometry g{0.1, Position2::Zero(), 60, 50};
+  auto rng = travex::makeRng(7, "spatial-test");
+  std::vector<double> z(static_cast<std::size_t>(g.size()));
+  for (int i = 0; i < g.size(); ++i) {
+    const auto c = g.fromLinear(i);
+    const double u = travex::uniform01(rng);
+    double h = 0.05 * std::sin(0.3 * c.x()) + 0.04 * std::cos(0.2 * c.y());
+    if (u < 0.03) h += 0.6;  // posts
+    if ((c.x() == 30 && c.y() > 10 && c.y() < 35) || (c.y() == 12 && c.x() > 35)) h = 1.0;
+    const bool unknown = c.x() > 45 || c.y() > 40 || u > 0.93 || (c.x() < 12 && c.y() < 8);
+    z[static_cast<std::size_t>(i)] = unknown ? NAN : h;
+  }
+  const auto grid =
+      makeGrid(g, [&](int ix, int iy) { return z[static_cast<std::size_t>(g.linear(ix, iy))]; });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.2;
+  SpatialGoals goals(opt);
+  const auto cand = knownCandidates(grid);
+  goals.identify(grid, cand, kNoBounds);
+  const Layer& fast = goals.informationGain();
+  const Layer naive = goals.computeInformationGainNaive(grid, goals.cellGain(), cand);
+  double sum_fast = 0, sum_naive = 0, sum_abs_diff = 0;
+  int n = 0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      if (cand(ix, iy) == 0.0f) continue;
+      double scalar = 0.0;
+      goals.forEachObservable(grid, goals.cellGain(), CellIndex(ix, iy),
+                              [&](const CellIndex&, float v) { scalar += v; });
+      // The eight-lane path and its scalar form evaluate the same rays.
+      ASSERT_NEAR(fast(ix, iy), scalar, 1e-4 * (1.0 + scalar)) << ix << "," << iy;
+      sum_fast += fast(ix, iy);
+      sum_naive += naive(ix, iy);
+      sum_abs_diff += std::abs(fast(ix, iy) - naive(ix, iy));
+      ++n;
+    }
+  std::printf("fast/naive: candidates %d, sum %.1f vs %.1f, mean |diff| / mean gain %.4f\n", n,
+              sum_fast, sum_naive, sum_abs_diff / sum_naive);
+  ASSERT_GT(n, 500);
+  ASSERT_GT(sum_naive, 1000.0);
+  // The radial viewshed evaluates a cell on a ray through it, not on the ray to its centre: the
+  // two agree up to a few per cent of the gain.
+  EXPECT_LT(sum_abs_diff / sum_naive, 0.05);
+  EXPECT_NEAR(sum_fast / sum_naive, 1.0, 0.03);
+}
