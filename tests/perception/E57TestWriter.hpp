@@ -128,7 +128,6 @@ inline std::vector<unsigned char> writeE57(const std::string& path,
     const auto* b = static_cast<const unsigned char*>(p);
     logical.insert(logical.end(), b, b + n);
   };
-  auto put64 = [&](std::uint64_t v) { put(&v, 8); };
   auto put16 = [&](std::uint16_t v) { put(&v, 2); };
   auto pad4 = [&]() {
     while (logical.size() % 4) logical.push_back(0);
