@@ -1,0 +1,88 @@
+#include "travex/robot/Simulator.hpp"
+
+#include <cmath>
+
+#include "travex/core/Error.hpp"
+
+namespace travex::robot {
+
+SimulatorOptions SimulatorOptions::fromParameters(const Parameters& p) {
+  SimulatorOptions o;
+  o.localization_noise = p.get("localization_noise");
+  o.localization_yaw_noise = p.get("localization_yaw_noise");
+  return o;
+}
+
+namespace {
+Pose2 checkedStart(const World& world, const std::optional<Pose2>& start) {
+  const Pose2 s = start.value_or(world.start());
+  if (!world.isValidRobotPosition(s.position))
+    throw InvalidInput("world " + world.name() + ": start (" + std::to_string(s.position.x()) +
+                       ", " + std::to_string(s.position.y()) + ") is not a valid robot position");
+  return s;
+}
+}  // namespace
+
+Simulator::Simulator(std::shared_ptr<const World> world, std::uint64_t seed, Options options,
+                     std::optional<Pose2> start, std::shared_ptr<const TerrainScene> scene)
+    : world_(std::move(world)),
+      scene_(scene ? std::move(scene) : std::make_shared<const TerrainScene>(*world_)),
+      sensor_(makeSensor(world_, seed, scene_)),
+      hexapod_(world_, nullptr, checkedStart(*world_, start), seed, kControlStep),
+      options_(options),
+      loc_rng_(makeRng(seed, "localization")) {
+  updateEstimate();
+  last_.stamp = 0.0;
+  last_.pose = estimate_;
+  last_.gait = hexapod_.gait();
+}
+
+void Simulator::updateEstimate() {
+  estimate_ = hexapod_.pose();
+  if (options_.localization_noise > 0) {
+    const double nx = standardNormal(loc_rng_), ny = standardNormal(loc_rng_);
+    estimate_.position += options_.localization_noise * Position2(nx, ny);
+  }
+  if (options_.localization_yaw_noise > 0)
+    estimate_.yaw =
+        wrapAngle(estimate_.yaw + options_.localization_yaw_noise * standardNormal(loc_rng_));
+}
+
+void Simulator::step() {
+  last_ = hexapod_.step();
+  updateEstimate();
+  last_.pose = estimate_;
+}
+
+void Simulator::command(const std::vector<Position2>& path, GaitId gait) {
+  hexapod_.setGait(gait);
+  if (path.empty())
+    hexapod_.clearPath();
+  else
+    hexapod_.setPath(path);
+}
+
+bool Simulator::sensorDue() const { return now() + 1e-9 >= next_frame_; }
+
+perception::ColoredCloud Simulator::sense() {
+  const Pose2& truth = hexapod_.pose();
+  perception::ColoredCloud cloud = sensor_->sense(truth, now());
+  const double period = 1.0 / world_->sensor().rate_hz;
+  next_frame_ += period;
+  if (next_frame_ + 1e-9 < now()) next_frame_ = now() + period;
+  ++frames_;
+  // Express the frame through the localisation: p_est = T_est · T_true⁻¹ · p.
+  const Pose2& est = estimate_;
+  if (est.position != truth.position || est.yaw != truth.yaw) {
+    const double dyaw = est.yaw - truth.yaw, c = std::cos(dyaw), s = std::sin(dyaw);
+    auto map = [&](const Position3& p) {
+      const double x = p.x() - truth.position.x(), y = p.y() - truth.position.y();
+      return Position3(est.position.x() + c * x - s * y, est.position.y() + s * x + c * y, p.z());
+    };
+    for (auto& p : cloud.points) p = map(p);
+    cloud.sensor_origin = map(cloud.sensor_origin);
+  }
+  return cloud;
+}
+
+}  // namespace travex::robot

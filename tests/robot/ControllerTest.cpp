@@ -1,0 +1,181 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "TestWorlds.hpp"
+#include "travex/robot/Controller.hpp"
+#include "travex/robot/Simulator.hpp"
+
+namespace travex::robot {
+namespace {
+
+std::shared_ptr<const World> tiny() { return test::share(World::load(test::worldDir("tiny"))); }
+
+Controller::Options smallOptions() {
+  return Controller::Options::fromParameters(Parameters(Profile::Small));
+}
+
+/// One control cycle as the explorer runs it: decide, then advance the robot.
+void cycle(Controller& c, Simulator& sim) {
+  c.update();
+  sim.step();
+}
+
+TEST(StuckDetector, MeanWalkingSpeedOverTheWindowWithTurningPaused) {
+  StuckDetector d(1.0, 0.01);
+  MotionSample walk;
+  walk.walk_time = 0.05;
+  walk.distance = 0.0001;  // 0.002 m/s
+  for (int i = 0; i < 19; ++i) d.add(walk);
+  EXPECT_FALSE(d.full());
+  EXPECT_FALSE(d.stuck());
+  MotionSample turn;
+  turn.turn_time = 0.05;
+  for (int i = 0; i < 100; ++i) d.add(turn);  // turning pauses the window
+  EXPECT_FALSE(d.full());
+  d.add(walk);
+  EXPECT_TRUE(d.full());
+  EXPECT_NEAR(d.meanSpeed(), 0.002, 1e-12);
+  EXPECT_TRUE(d.stuck());
+  MotionSample fast = walk;
+  fast.distance = 0.05 * 0.05;
+  for (int i = 0; i < 20; ++i) d.add(fast);  // the old steps leave the window
+  EXPECT_NEAR(d.meanSpeed(), 0.05, 1e-12);
+  EXPECT_FALSE(d.stuck());
+  d.reset();
+  EXPECT_FALSE(d.full());
+}
+
+TEST(Controller, FastGaitGetsStuckOnTurfAndTheReflexSwitchesToTall) {
+  const auto w = tiny();
+  Simulator sim(w, 3, {}, Pose2{Position2(0.525, 1.025), 0.0});
+  const Controller::Options o = smallOptions();
+  Controller c(sim, o);
+  c.useReactiveGaits();
+  c.follow(straightLinePath(w->geometry(), {0.525, 1.025}, {2.175, 1.025}));
+  std::vector<GaitId> gaits;
+  std::vector<Seconds> switches;  // times of gait changes
+  Seconds entered_turf = -1, first_stuck = -1;
+  while (!c.pathFinished() && sim.now() < 2000) {
+    const GaitId before = sim.gait();
+    const int events = c.stuckEvents();
+    c.update();
+    if (c.stuckEvents() > events && first_stuck < 0) {
+      first_stuck = sim.now();
+      EXPECT_LT(c.stuckDetector().meanSpeed(), 0.05 / 20) << "reflex fired while not stuck";
+    }
+    if (sim.gait() != before) switches.push_back(sim.now());
+    sim.step();
+    gaits.push_back(sim.lastMotion().gait);
+    if (entered_turf < 0 && sim.truePose().position.x() >= 1.3) entered_turf = sim.now();
+  }
+  ASSERT_TRUE(c.pathFinished());
+  c.update();  // accounts the last step
+  ASSERT_GT(entered_turf, 0);
+  // Stuck only after a full window of (mostly) turf walking with the fast gait.
+  EXPECT_GT(first_stuck, entered_turf + 0.5 * o.cost_window);
+  EXPECT_GE(c.stuckEvents(), 2);
+  // Gait changes alternate fast → tall → fast …; every tall spell lasts Δt_fallback (but the last,
+  // which the end of the path may cut short).
+  ASSERT_GE(switches.size(), 3u);
+  for (std::size_t i = 0; i + 1 < switches.size(); i += 2)
+    EXPECT_NEAR(switches[i + 1] - switches[i], o.fallback_duration, 1e-6);
+  // Between tall spells the fast gait needs a full window again.
+  for (std::size_t i = 1; i + 1 < switches.size(); i += 2)
+    EXPECT_GE(switches[i + 1] - switches[i], o.cost_window - 1e-6);
+  EXPECT_GT(c.gaitTimes()[1], 30.0);
+  EXPECT_NEAR(c.gaitTimes()[0] + c.gaitTimes()[1], sim.now(), 0.05 + 1e-9);
+  EXPECT_NEAR(c.pathLength(), 2.175 - 0.525, 1e-6);
+}
+
+TEST(Controller, ForwardSamplingHoldsItsGaitAndEnds) {
+  const auto w = tiny();
+  Simulator sim(w, 4, {}, Pose2{Position2(1.625, 1.025), 0.0});  // on turf, facing east
+  const Controller::Options o = smallOptions();
+  Controller c(sim, o);
+  c.startForwardSampling(0, w->bounds());  // fast on turf: stuck, but enforced
+  EXPECT_TRUE(c.samplingActive());
+  EXPECT_EQ(c.enforcedGait(), 0);
+  int steps = 0;
+  while (c.samplingActive() && sim.now() < 100) {
+    cycle(c, sim);
+    if (c.samplingActive()) EXPECT_EQ(sim.lastMotion().gait, 0);
+    ++steps;
+  }
+  EXPECT_FALSE(c.samplingActive());
+  EXPECT_NEAR(sim.now(), o.sample_duration, 0.05 + 1e-9);
+  EXPECT_EQ(c.stuckEvents(), 0);
+  EXPECT_FALSE(c.enforcedGait().has_value());
+  EXPECT_EQ(sim.remainingPathPoints(), 0u);  // stopped
+  EXPECT_NEAR(sim.truePose().position.x() - 1.625, 30 * 0.05 * 0.03, 30 * 0.05 * 0.03 * 0.16);
+  EXPECT_NEAR(sim.truePose().position.y(), 1.025, 1e-9);
+}
+
+TEST(Controller, ForwardSamplingStopsAtTheBounds) {
+  const auto w = tiny();
+  Simulator sim(w, 4, {}, Pose2{Position2(0.525, 1.025), 0.0});
+  Controller c(sim, smallOptions());
+  const Bounds b{0.25, 0.25, 1.0, 1.75};
+  c.startForwardSampling(0, b);
+  while (c.samplingActive() && sim.now() < 100) cycle(c, sim);
+  EXPECT_LT(sim.now(), 15.0);  // 0.475 m at 0.05 m/s, well before Δt_sample = 30 s
+  EXPECT_LE(sim.truePose().position.x(), 1.0 + 1e-9);
+  EXPECT_GE(sim.truePose().position.x(), 1.0 - 0.021);
+  // An `allowed` predicate stops it too (e.g. the map's valid positions).
+  c.startForwardSampling(0, w->bounds(), [](const Position2& p) { return p.x() < 0.9; });
+  while (c.samplingActive() && sim.now() < 100) cycle(c, sim);
+  EXPECT_LE(sim.truePose().position.x(), 1.0 + 1e-9);
+}
+
+TEST(Controller, CostModelPicksTheGaitOfTheFootprintMax) {
+  const auto w = tiny();
+  Simulator sim(w, 5, {}, Pose2{Position2(0.525, 1.025), 0.0});
+  Controller c(sim, smallOptions());
+  // Cost grid of 0.1 m cells, shifted from the world grid: fast 1 on pavement, 20 on turf; tall 4.
+  GridGeometry g;
+  g.resolution = 0.1;
+  g.origin = Position2(-0.2, -0.2);
+  g.width = 30;
+  g.height = 25;
+  Layer fast = g.makeLayer(1.0f), tall = g.makeLayer(4.0f);
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix)
+      if (g.center(ix, iy).x() >= 1.3) fast(ix, iy) = 20.0f;
+  fast(0, 0) = kUnknown;  // NaN is ignored
+  c.useCostModel({fast, tall}, g);
+  EXPECT_EQ(c.policy(), Controller::Policy::CostModel);
+  EXPECT_EQ(c.policyGait(), 0);
+  c.follow(straightLinePath(w->geometry(), {0.525, 1.025}, {2.175, 1.025}));
+  double switch_x = -1;
+  while (!c.pathFinished() && sim.now() < 1000) {
+    cycle(c, sim);
+    if (switch_x < 0 && sim.gait() == 1) switch_x = sim.truePose().position.x();
+  }
+  // The disc (0.25 m: ±2 cells of 0.1 m) first holds a turf cost cell (centre 1.35 m, x ≥ 1.3)
+  // when the robot's cost cell centre is ≥ 1.15 m, i.e. x ≥ 1.1 m.
+  EXPECT_GE(switch_x, 1.1);
+  EXPECT_LE(switch_x, 1.1 + 0.05 * 1.15 + 1e-9);
+  EXPECT_EQ(c.stuckEvents(), 0);  // tall on turf is slow but not stuck
+  EXPECT_EQ(sim.gait(), 1);
+  // Sizes must match the robot's gaits and the geometry.
+  EXPECT_THROW(c.useCostModel({fast}, g), InvalidInput);
+  EXPECT_THROW(c.useCostModel({fast, Layer::Zero(3, 3)}, g), InvalidInput);
+}
+
+TEST(Controller, EnforcedGaitIsHeldWithoutReflex) {
+  const auto w = tiny();
+  Simulator sim(w, 6, {}, Pose2{Position2(1.625, 1.025), 0.0});
+  Controller c(sim, smallOptions());
+  c.enforceGait(0);
+  c.follow(straightLinePath(w->geometry(), {1.625, 1.025}, {2.175, 1.025}));
+  for (int i = 0; i < 2000; ++i) cycle(c, sim);  // 100 s on turf with the fast gait
+  EXPECT_EQ(c.stuckEvents(), 0);
+  EXPECT_EQ(sim.gait(), 0);
+  c.enforceGait(std::nullopt);
+  for (int i = 0; i < 120; ++i) cycle(c, sim);  // now the reflex may act
+  EXPECT_EQ(c.stuckEvents(), 1);
+  EXPECT_EQ(sim.gait(), 1);
+}
+
+}  // namespace
+}  // namespace travex::robot
