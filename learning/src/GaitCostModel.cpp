@@ -111,10 +111,11 @@ bool GaitCostModel::insertMeasurement(const CellIndex& cell, double z) {
   if (learned_ && has_descriptors_) {
     const int col = descriptors_.columnOf(linear);
     if (col >= 0) {
-      if (cache_cell_ != linear || cache_version_ != gp_version_) {
+      const std::size_t version = gp_version_ * 1000003u + descriptors_version_;
+      if (cache_cell_ != linear || cache_version_ != version) {
         cache_prediction_ = gp_.predict(descriptors_.descriptor(col));
         cache_cell_ = linear;
-        cache_version_ = gp_version_;
+        cache_version_ = version;
       }
       prediction = cache_prediction_;
     }
@@ -189,6 +190,7 @@ void GaitCostModel::learn(const DescriptorTable& descriptors) {
   checkDescriptors(descriptors);
   descriptors_ = descriptors;
   has_descriptors_ = true;
+  ++descriptors_version_;
 
   // Learning set L: described cells with a measured cost (Algorithm 5 lines 4–6).
   std::vector<int> L;
@@ -295,16 +297,20 @@ void GaitCostModel::cluster(const DescriptorTable& descriptors, Rng& rng) {
   checkDescriptors(descriptors);
   descriptors_ = descriptors;
   has_descriptors_ = true;
+  ++descriptors_version_;
   igng_.adaptBatch(descriptors, rng);  // Algorithm 7 lines 2–6
   const std::vector<TerrainClass> classes = igng_.classes();
   terrain_.update(descriptors, classes);  // lines 7–9
-  classes_.clear();
+  // Keep what is known about surviving classes until computeInformationGain() refreshes it.
+  std::vector<ClassState> next;
   for (const auto& c : classes) {
-    ClassState s;
+    const ClassState* old = findClass(c.id);
+    ClassState s = old ? *old : ClassState();
     s.terrain = c;
-    classes_.push_back(std::move(s));
+    next.push_back(std::move(s));
   }
-  goals_.clear();
+  classes_ = std::move(next);
+  // The goals stay until identifyGoals() replaces them: an empty goal set means "finished".
   ++classes_version_;
   planning_dirty_ = true;
 }

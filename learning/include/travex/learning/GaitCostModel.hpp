@@ -207,6 +207,7 @@ class GaitCostModel {
   TerrainClasses terrain_;
   DescriptorTable descriptors_;
   bool has_descriptors_ = false;
+  std::size_t descriptors_version_ = 0;
 
   // Learning set bookkeeping (cell → group → GP point).
   std::map<int, CellEntry> cells_;
