@@ -15,6 +15,7 @@
 using travex::CellIndex;
 using travex::IntLayer;
 using travex::Layer;
+using travex::Position2;
 using travex::learning::CostModelSet;
 using travex::learning::CostObservation;
 using travex::learning::DescriptorTable;
@@ -96,6 +97,48 @@ TEST(CostModelSet, BestGaitAndCostPerCellEq13) {
   CostObservation o;
   o.gait = 5;
   EXPECT_THROW(set.insertMeasurement(o), travex::InvalidInput);
+}
+
+TEST(CostModelSet, LearnsFromSimulatedSamplingRuns) {
+  // End to end: 30 s forward sampling runs (Δt_sample) measured by CostMeasurement at 20 Hz.
+  const DescriptorTable table = lt::twoTerrainTable();
+  const travex::Parameters params;
+  CostModelSet set({"fast", "tall"}, table.geometry(),
+                   GaitCostModel::Options::fromParameters(params));
+  travex::learning::CostMeasurement meter(
+      table.geometry(), travex::learning::CostMeasurement::Options::fromParameters(params));
+  travex::Rng rng = travex::makeRng(4, "learning");
+  set.update(table, rng);
+  const double v_max = 0.05;
+  int measurements = 0;
+  for (int gait : {kFast, kTall})
+    for (bool green : {false, true})
+      for (double y : {0.3, 1.0, 1.7}) {
+        meter.reset();
+        Position2 p(green ? 3.2 : 1.5, y);  // map x: gray below 2.95 m, green above 3.05 m
+        for (int i = 0; i <= 20 * 30; ++i) {
+          travex::learning::CostSample s;
+          s.time = 0.05 * i;
+          s.p_map = p;
+          s.gait = gait;
+          if (auto o = meter.addSample(s)) {
+            ++measurements;
+            set.insertMeasurement(*o);
+          }
+          p.x() += 0.05 * v_max * speedFraction(gait, green);
+        }
+        set.update(table, rng);
+      }
+  EXPECT_EQ(measurements, 12 * 401);
+  EXPECT_TRUE(set.finished());
+  const IntLayer gait = set.bestGait();
+  EXPECT_EQ(gait(10, 30), kFast);
+  EXPECT_EQ(gait(70, 30), kTall);
+  // Slow runs on turf cover few cells (27 per gait), so the GP still shrinks the turf cost
+  // towards the prior mean by (y − m)·(σ_ε²/k)/(σ_s² + σ_ε²/k) ≈ 0.04.
+  const Layer best = set.bestCost();
+  EXPECT_NEAR(best(10, 30), lt::transformedCost(1.0), 0.05);
+  EXPECT_NEAR(best(70, 30), lt::transformedCost(0.2), 0.1);
 }
 
 TEST(CostModelSet, NotFinishedBeforeEveryGaitHasLearned) {
