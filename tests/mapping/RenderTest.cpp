@@ -1,0 +1,91 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "travex/mapping/Render.hpp"
+
+using travex::GridGeometry;
+using travex::Layer;
+using travex::Position2;
+using travex::Rgb8;
+using namespace travex::mapping;
+namespace fs = std::filesystem;
+
+namespace {
+
+cv::Vec3b bgrOf(const Rgb8& c) { return cv::Vec3b(c.b, c.g, c.r); }
+bool isUnknownColour(const cv::Vec3b& p) { return p == bgrOf(kUnknownA) || p == bgrOf(kUnknownB); }
+
+}  // namespace
+
+TEST(Render, RowZeroIsTheTopAndUnknownIsTheCheckerboard) {
+  Layer l(3, 2);    // (ix, iy)
+  l << 0.0f, 1.0f,  // ix = 0: iy = 0, 1
+      0.5f, NAN,    // ix = 1
+      1.0f, 0.25f;  // ix = 2
+  const cv::Mat img = renderLayer(l, Colormap::Gray, {0.0f, 1.0f});
+  ASSERT_EQ(img.rows, 2);
+  ASSERT_EQ(img.cols, 3);
+  // Row 0 is iy = 1 (the top).
+  EXPECT_EQ(img.at<cv::Vec3b>(0, 0), cv::Vec3b(255, 255, 255));
+  EXPECT_TRUE(isUnknownColour(img.at<cv::Vec3b>(0, 1)));
+  EXPECT_EQ(img.at<cv::Vec3b>(1, 0), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(img.at<cv::Vec3b>(1, 2), cv::Vec3b(255, 255, 255));
+  EXPECT_EQ(img.at<cv::Vec3b>(0, 2)[0], 64);  // 0.25 → 64
+  // Colormaps never produce the unknown grays.
+  Layer ramp(256, 1);
+  for (int i = 0; i < 256; ++i) ramp(i, 0) = static_cast<float>(i);
+  for (auto cm : {Colormap::Viridis, Colormap::Turbo}) {
+    const cv::Mat r = renderLayer(ramp, cm);
+    for (int i = 0; i < 256; ++i) EXPECT_FALSE(isUnknownColour(r.at<cv::Vec3b>(0, i))) << i;
+  }
+}
+
+TEST(Render, GridRenderingsAndFiles) {
+  const GridGeometry g{0.1, Position2::Zero(), 6, 4};
+  ElevationGrid grid(g, {});
+  const Rgb8 white{255, 255, 255}, red{170, 60, 50};
+  for (int iy = 0; iy < 3; ++iy)
+    for (int ix = 0; ix < 6; ++ix) {
+      const auto p = g.center(ix, iy);
+      grid.addPoint({p.x(), p.y(), ix == 5 ? 1.0 : 0.0}, 1e-4f, ix < 3 ? &white : &red, 0.0);
+    }
+  grid.endCloud();
+  grid.updatePassability(0.25);
+  grid.updateDescriptors(0.0);
+  const cv::Mat color = renderColor(grid);
+  EXPECT_EQ(color.at<cv::Vec3b>(3, 0), cv::Vec3b(255, 255, 255));  // iy = 0: white, not unknown
+  EXPECT_EQ(color.at<cv::Vec3b>(3, 4), bgrOf(red));
+  EXPECT_TRUE(isUnknownColour(color.at<cv::Vec3b>(0, 0)));  // iy = 3 unknown
+  const cv::Mat pass = renderPassability(grid);
+  EXPECT_EQ(pass.at<cv::Vec3b>(3, 0), cv::Vec3b(245, 245, 245));
+  EXPECT_EQ(pass.at<cv::Vec3b>(3, 5), cv::Vec3b(20, 20, 20));
+  const cv::Mat desc = renderDominantDescriptor(grid);
+  EXPECT_EQ(desc.at<cv::Vec3b>(3, 4),
+            bgrOf(ColorQuantizer::prototypeColor(ColorQuantizer::quantize(red))));
+  EXPECT_EQ(desc.at<cv::Vec3b>(3, 0), bgrOf(ColorQuantizer::prototypeColor(1)));
+
+  const fs::path dir = fs::temp_directory_path() / ("travex_render_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  writeGridPngs(grid, dir, 0.25, 3);
+  for (const char* f :
+       {"color.png", "elevation.png", "roughness.png", "passability.png", "descriptor.png"}) {
+    const cv::Mat back = cv::imread((dir / f).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(back.empty()) << f;
+    EXPECT_EQ(back.cols, 18);
+    EXPECT_EQ(back.rows, 12);
+  }
+  const cv::Mat back = cv::imread((dir / "color.png").string());
+  EXPECT_EQ(back.at<cv::Vec3b>(11, 0), cv::Vec3b(255, 255, 255));
+  Layer gain = g.makeLayer(0.0f);
+  gain(1, 1) = 5.0f;
+  writePng(renderInformationGain(grid, gain), dir / "gain.png");
+  writeLayerPng(grid.elevation(), dir / "e.png", Colormap::Turbo);
+  writeRgbPng(grid.colorR(), grid.colorG(), grid.colorB(), dir / "rgb.png");
+  EXPECT_TRUE(fs::exists(dir / "gain.png"));
+  EXPECT_TRUE(fs::exists(dir / "rgb.png"));
+  EXPECT_THROW(writePng(color, dir / "no_such_dir_file.unknownext"), travex::Error);
+  fs::remove_all(dir);
+}
