@@ -35,6 +35,7 @@ void Hexapod::setPath(std::vector<Position2> path) {
   // Keep the last point even when it is in the robot's own cell: the robot then walks to it.
   if (first == path.size() && !path.empty()) first = path.size() - 1;
   path_.assign(path.begin() + static_cast<std::ptrdiff_t>(first), path.end());
+  pending_turn_ = 0.0;
   next_ = 0;
   turning_ = false;
 }
@@ -43,6 +44,12 @@ void Hexapod::clearPath() {
   path_.clear();
   next_ = 0;
   turning_ = false;
+  pending_turn_ = 0.0;
+}
+
+void Hexapod::turnInPlace(double angle) {
+  clearPath();
+  pending_turn_ = std::isfinite(angle) ? angle : 0.0;
 }
 
 void Hexapod::setGait(GaitId gait) {
@@ -70,6 +77,15 @@ MotionSample Hexapod::step() {
   s.speed_factor = factor;
   bool blocked = false;
   double remaining = step_s_;
+  if (pending_turn_ != 0.0) {
+    const double turn = std::min(std::abs(pending_turn_), gait.turn_rate * remaining);
+    const double dir = pending_turn_ > 0 ? 1.0 : -1.0;
+    pose_.yaw = wrapAngle(pose_.yaw + dir * turn);
+    pending_turn_ -= dir * turn;
+    if (std::abs(pending_turn_) < 1e-9) pending_turn_ = 0.0;
+    s.turn_time += turn / gait.turn_rate;
+    remaining -= turn / gait.turn_rate;
+  }
   while (remaining > kEps && next_ < path_.size()) {
     const Position2 target = path_[next_];
     const Position2 delta = target - pose_.position;

@@ -61,6 +61,11 @@ class Hexapod {
   void setPath(std::vector<Position2> path);
   /// Stops: drops the path (the robot stands from the next step on).
   void clearPath();
+  /// Turns in place by `angle` [rad] (counter-clockwise when positive) at the gait's turn_rate,
+  /// dropping any path; a later setPath() or clearPath() cancels what is left of the turn.
+  void turnInPlace(double angle);
+  /// [rad] what is left of a turnInPlace() (0 when none).
+  [[nodiscard]] double pendingTurn() const { return pending_turn_; }
   /// Gait for the following steps (instantaneous). @throws InvalidConfig for an unknown id.
   void setGait(GaitId gait);
 
@@ -92,6 +97,7 @@ class Hexapod {
   std::vector<Position2> path_;
   std::size_t next_ = 0;
   bool turning_ = false;
+  double pending_turn_ = 0.0;  ///< [rad] left of a turnInPlace()
   MotionState state_ = MotionState::Idle;
 };
 

@@ -104,6 +104,11 @@ class Simulator : public RobotInterface {
   [[nodiscard]] Sensor& sensor() { return *sensor_; }
   [[nodiscard]] const std::shared_ptr<const TerrainScene>& scene() const { return scene_; }
   [[nodiscard]] static Rates rates() { return Rates{}; }
+  /// Turns in place by `angle` [rad] (counter-clockwise when positive) at the gait's turn rate,
+  /// dropping any path: the start-up look-around of Algorithm 1 (method-notes §9).
+  void turnInPlace(double angle) { hexapod_.turnInPlace(angle); }
+  /// Whether a turnInPlace() is still in progress.
+  [[nodiscard]] bool turningInPlace() const { return hexapod_.pendingTurn() != 0.0; }
   /// Frames taken so far.
   [[nodiscard]] std::size_t framesTaken() const { return frames_; }
 

@@ -1,0 +1,196 @@
+#pragma once
+// Exploration with simultaneous environment and traversability model learning (paper Algorithm 1)
+// on a simulated clock: the modules run at the rates of the paper's Table 4 and the robot pursues
+// the goals of every model, ordered by a GTSP (proposed), myopically (greedy), or only the spatial
+// goals with reactive gaits (spatial-only).
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "travex/core/Grid.hpp"
+#include "travex/core/Parameters.hpp"
+#include "travex/core/Random.hpp"
+#include "travex/learning/CostMeasurement.hpp"
+#include "travex/learning/CostModelSet.hpp"
+#include "travex/mapping/ElevationGrid.hpp"
+#include "travex/mapping/SpatialGoals.hpp"
+#include "travex/planning/CostMap.hpp"
+#include "travex/planning/GoalSequencer.hpp"
+#include "travex/robot/Controller.hpp"
+#include "travex/robot/Simulator.hpp"
+#include "travex/robot/World.hpp"
+
+namespace travex::robot {
+
+enum class ExplorationMethod {
+  Proposed,     ///< GTSP over spatial and cost-learning goals (Algorithm 1)
+  Greedy,       ///< myopic: the cheapest goal next
+  SpatialOnly,  ///< spatial goals only, reactive gaits; learns from what it walks over
+};
+/// @throws InvalidConfig for an unknown name.
+[[nodiscard]] ExplorationMethod parseExplorationMethod(const std::string& name);
+[[nodiscard]] const char* explorationMethodName(ExplorationMethod m);
+
+/// Explorer settings (Explore.inc parameters) on top of the modules' own.
+struct ExplorerOptions {
+  ExplorationMethod method = ExplorationMethod::Proposed;
+  Seconds max_time = 14400.0;           ///< [s] simulated-time bound (--max-time)
+  double spatial_rate = 0.33;           ///< [Hz] spatial goal identification (Table 4)
+  double learning_rate = 0.1;           ///< [Hz] cost learning and goal identification (Table 4)
+  double planning_rate = 1.0;           ///< [Hz] goal sequencing and path planning (Table 4)
+  double octree_rate = 1.0;             ///< [Hz] frames also inserted into the colour octree
+  int max_sites_per_goal = 24;          ///< sites kept per cost goal for the GTSP
+  Seconds no_progress_timeout = 900.0;  ///< [s] no goal reached and nothing walked → give up
+  bool look_around_at_spatial_goals = true;  ///< turn in place once at every reached spatial goal
+  static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
+};
+
+/// What an exploration did (summary.json of `travex explore`).
+struct ExplorationResult {
+  bool finished = false;
+  std::string reason;
+  Seconds exploration_time = 0.0;  ///< [s] simulated
+  Meters path_length = 0.0;        ///< [m]
+  double explored_area_m2 = 0.0;   ///< known cells inside the bounds × d²
+  int spatial_goals_reached = 0;
+  std::vector<int> cost_goals_reached;  ///< per gait
+  std::vector<Seconds> gait_time;       ///< [s] per gait
+  int stuck_events = 0;
+  std::size_t retired_goals = 0;  ///< spatial goals retired as unobservable (method-notes §9)
+  int replans = 0;                ///< goal sequencing + path planning runs
+  int dropped_sites = 0;          ///< unreachable goal sites dropped (with a reason)
+  std::vector<std::string> drop_reasons;  ///< first few reasons, for the summary
+};
+
+/// Algorithm 1 on a simulator. Owns the map, the models and the simulated robot.
+///
+/// Schedule per 0.05 s control step (Table 4): a sensor frame is fused into the elevation grid
+/// when the sensor is due (its rate_hz; 5 Hz in the shipped worlds) and into the octree at
+/// octree_rate; the cost measurement runs every step (20 Hz) for the gait in use; spatial goals
+/// at 0.33 Hz; cost learning and goal identification at 0.1 Hz; goal sequencing and path
+/// planning at 1 Hz, only after the goal set changed or a goal was reached. Deterministic for a
+/// seed: the GTSP runs on an iteration budget. Not thread-safe; independent explorers may run in
+/// parallel threads.
+class Explorer {
+ public:
+  /// @throws InvalidInput when the world's start is not a valid robot position.
+  Explorer(std::shared_ptr<const World> world, const Parameters& params, ExplorerOptions options,
+           std::uint64_t seed);
+
+  /// Runs until finished, max_time, no reachable goal or no progress.
+  /// @param progress called now and then with the simulated time [s]
+  ExplorationResult run(const std::function<void(Seconds)>& progress = {});
+
+  /// One control step. @return false once the exploration has ended (see result()).
+  bool step();
+
+  [[nodiscard]] const ExplorationResult& result() const { return result_; }
+  [[nodiscard]] Seconds now() const { return sim_.now(); }
+  [[nodiscard]] const World& world() const { return *world_; }
+  [[nodiscard]] const Parameters& parameters() const { return params_; }
+  [[nodiscard]] const ExplorerOptions& options() const { return options_; }
+  [[nodiscard]] const mapping::ElevationGrid& grid() const { return grid_; }
+
+  [[nodiscard]] const mapping::SpatialGoals& spatialGoals() const { return spatial_; }
+  [[nodiscard]] const learning::CostModelSet& models() const { return models_; }
+  [[nodiscard]] learning::CostModelSet& models() { return models_; }
+  [[nodiscard]] Simulator& simulator() { return sim_; }
+  [[nodiscard]] const Controller& controller() const { return controller_; }
+  /// The cost map of the last plan (flat for spatial-only).
+  [[nodiscard]] const planning::CostMap& costMap() const { return cost_map_; }
+  /// Valid robot positions of the last spatial update (1/0).
+  [[nodiscard]] const Layer& validPositions() const { return valid_; }
+  /// The robot's trajectory, one pose every 0.5 s, with its gait.
+  [[nodiscard]] const std::vector<std::pair<Position2, GaitId>>& trajectory() const {
+    return trajectory_;
+  }
+  /// The goal the robot currently pursues (cell), if any.
+  [[nodiscard]] std::optional<CellIndex> currentGoal() const;
+  /// Whether the current goal is a cost goal, and of which gait.
+  [[nodiscard]] std::optional<GaitId> currentGoalGait() const;
+  /// Spatial goals Γ_P and cost goals Γ_C^g of the last updates.
+  [[nodiscard]] const std::vector<CellIndex>& spatialGoalCells() const { return spatial_goals_; }
+  [[nodiscard]] std::size_t costGoalCount() const;
+
+  /// Adds a goal of the user's (an operator's point of interest): any one of `sites` is to be
+  /// visited, like a spatial goal. Unreachable user goals are dropped with a reason.
+  void addUserGoal(std::vector<CellIndex> sites);
+
+  /// Forces the goal-set-changed flag (tests: a goal change must trigger a replan).
+  void markGoalsChanged() { goals_changed_ = true; }
+
+ private:
+  struct Goal {
+    std::int64_t id = 0;  ///< stable across replanning (warm start)
+    bool spatial = true;  ///< spatial or user goal (no gait to sample)
+    bool user = false;
+    GaitId gait = 0;    ///< for cost goals
+    int class_id = -1;  ///< for cost goals
+    std::vector<CellIndex> sites;
+  };
+
+  void lookAroundAtStart();
+  void mapFrame();
+  void measureCost();
+  void updateSpatialGoals();
+  void updateCostModels();
+  void plan();
+  void checkGoalReached();
+  bool checkTermination();
+  void end(bool finished, const std::string& reason);
+  [[nodiscard]] CellIndex robotCell() const;
+  [[nodiscard]] std::vector<Goal> currentGoals() const;
+  [[nodiscard]] std::vector<Layer> gaitCosts();
+  void refreshValid();
+
+  std::shared_ptr<const World> world_;
+  Parameters params_;
+  ExplorerOptions options_;
+  std::uint64_t seed_;
+  GridGeometry geometry_;
+  std::array<double, 4> bounds_{};
+  Simulator sim_;
+  Controller controller_;
+  mapping::ElevationGrid grid_;
+
+  mapping::SpatialGoals spatial_;
+  learning::CostModelSet models_;
+  learning::CostMeasurement measurement_;
+  planning::GoalSequence previous_plan_;
+  planning::CostMap cost_map_;
+  Rng learning_rng_;
+  Ticker spatial_tick_, learning_tick_, planning_tick_, octree_tick_, trajectory_tick_;
+
+  Layer valid_;
+  Layer last_site_mask_;  ///< reachable valid positions of the last spatial update
+  std::vector<CellIndex> known_centers_;
+  std::vector<CellIndex> spatial_goals_;
+  std::vector<std::pair<std::int64_t, std::vector<CellIndex>>> user_goals_;
+  std::int64_t next_user_goal_ = 0;
+  std::vector<std::vector<CellIndex>> last_goal_signature_;
+  bool goals_changed_ = true;
+  bool goal_reached_ = false;
+  bool spatial_ready_ = false, models_ready_ = false;
+  std::optional<Goal> current_;
+  CellIndex current_site_ = CellIndex::Zero();
+  bool sampling_ = false;
+  bool looking_around_ = false;
+  struct Reached {
+    CellIndex cell;
+    float gain;
+  };
+  std::vector<Reached> reached_spatial_;
+  Seconds last_progress_ = 0.0;
+  Meters last_length_ = 0.0;
+  int failed_plans_ = 0;
+  bool ended_ = false;
+  ExplorationResult result_;
+  std::vector<std::pair<Position2, GaitId>> trajectory_;
+  std::vector<int> prev_cost_goals_;
+};
+
+}  // namespace travex::robot

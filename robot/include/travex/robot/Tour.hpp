@@ -1,0 +1,67 @@
+#pragma once
+// Benchmark tours (paper Section 5, Table 5): the robot visits a world's waypoints in order with a
+// navigator — the learned model (costs and gaits, Algorithm 4), the flat-cost baseline (Eq. 5,
+// reactive gaits) or gait selection (the baseline's route, the model's gaits).
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "travex/core/Grid.hpp"
+#include "travex/core/Parameters.hpp"
+#include "travex/robot/World.hpp"
+
+namespace travex::robot {
+
+enum class Navigator {
+  Learned,        ///< plans with the learned costs, gait by Algorithm 4
+  Baseline,       ///< flat cost (Eq. 5), reactive gaits
+  GaitSelection,  ///< the baseline's flat-cost route, gaits from the learned model
+};
+/// @throws InvalidConfig for an unknown name.
+[[nodiscard]] Navigator parseNavigator(const std::string& name);
+[[nodiscard]] const char* navigatorName(Navigator n);
+
+/// What a navigator needs of a learned model: the map's passability and the per-gait planning
+/// costs ĉ_{C^g} (Algorithm 10) on the map's grid.
+struct NavigationModel {
+  GridGeometry geometry;
+  Layer passability;               ///< π of the explored map (NaN unknown)
+  std::vector<std::string> gaits;  ///< gait names, in the world's order
+  std::vector<Layer> gait_costs;   ///< per gait, NaN where the model has no prediction
+
+  /// Writes DIR/navigation.yaml (geometry, gaits, files) and one float32 TIFF per layer
+  /// (passability.tif, cost_<gait>.tif; row 0 at the top, NaN unknown), each atomically.
+  void save(const std::filesystem::path& dir) const;
+  /// @throws InvalidInput when DIR lacks a readable model.
+  static NavigationModel load(const std::filesystem::path& dir);
+};
+
+struct TourResult {
+  std::vector<Seconds> segments;  ///< [s] per reached segment
+  Seconds total = 0.0;            ///< [s]
+  Meters path_length = 0.0;       ///< [m]
+  int stuck_events = 0;
+  bool reached = true;
+  int failed_segment = -1;  ///< 0-based segment that could not be completed
+  std::string reason;       ///< why, when not reached
+  std::vector<std::pair<Position2, GaitId>> trajectory;  ///< every 0.5 s
+};
+
+struct TourOptions {
+  Seconds segment_timeout = 3600.0;  ///< [s] a segment taking longer is not reached
+  int replans = 5;                   ///< replans of a segment after its path ended elsewhere
+  static TourOptions fromParameters(const Parameters& p);
+};
+
+/// Drives `tour` on `world` with `navigator`. Without a model, plans on the world's true
+/// geometric passability (a perfect spatial map with no cost knowledge). Deterministic for a seed.
+/// @throws InvalidConfig when learned/gait-selection is asked for without a model.
+[[nodiscard]] TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour,
+                                   Navigator navigator, const NavigationModel* model,
+                                   const Parameters& params, std::uint64_t seed);
+
+}  // namespace travex::robot

@@ -1,0 +1,459 @@
+#include "travex/robot/Explorer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "travex/core/Error.hpp"
+#include "travex/learning/DescriptorTable.hpp"
+#include "travex/perception/NoiseModel.hpp"
+#include "travex/planning/Footprint.hpp"
+#include "travex/planning/GridPlanner.hpp"
+
+namespace travex::robot {
+
+ExplorationMethod parseExplorationMethod(const std::string& name) {
+  if (name == "proposed") return ExplorationMethod::Proposed;
+  if (name == "greedy") return ExplorationMethod::Greedy;
+  if (name == "spatial-only") return ExplorationMethod::SpatialOnly;
+  throw InvalidConfig("--method: '" + name + "' is not one of proposed|greedy|spatial-only");
+}
+
+const char* explorationMethodName(ExplorationMethod m) {
+  switch (m) {
+    case ExplorationMethod::Proposed:
+      return "proposed";
+    case ExplorationMethod::Greedy:
+      return "greedy";
+    case ExplorationMethod::SpatialOnly:
+      return "spatial-only";
+  }
+  return "?";
+}
+
+ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, ExplorationMethod method) {
+  ExplorerOptions o;
+  o.method = method;
+  o.max_time = p.get("max_time");
+  o.spatial_rate = p.get("spatial_goal_rate");
+  o.learning_rate = p.get("learning_rate");
+  o.planning_rate = p.get("planning_rate");
+  o.octree_rate = p.get("octree_rate");
+  o.max_sites_per_goal = p.getInt("max_sites_per_goal");
+  o.no_progress_timeout = p.get("no_progress_timeout");
+  o.look_around_at_spatial_goals = p.getInt("look_around_at_goals") != 0;
+  return o;
+}
+
+namespace {
+
+GridGeometry mapGeometry(const World& world, double cell_size) {
+  // The map covers the world's images at the map's own resolution (everything outside the
+  // images is an obstacle that is never observed, world-format.md).
+  const GridGeometry& w = world.geometry();
+  GridGeometry g;
+  g.resolution = cell_size;
+  g.origin = w.origin;
+  g.width = static_cast<int>(std::ceil(w.sizeX() / cell_size - 1e-9));
+  g.height = static_cast<int>(std::ceil(w.sizeY() / cell_size - 1e-9));
+  return g;
+}
+
+/// Height variance of each simulated return (method-notes §1): σ_p² = Σ_k R_zk² σ_k² with the
+/// sensor frame's optical axis taken along each point's own ray, so that the same model serves
+/// the pinhole camera and the ring sensor: σ_p² = u_z² σ_z(d)² + (1 − u_z²) σ_lat(d)², u the unit
+/// ray direction, d the range. Decision: the D435 model (or the world's depth_noise
+/// coefficients) with the lateral term of elevation_mapping's realsense_d435.yaml.
+std::vector<float> simulatedHeightVariances(const perception::ColoredCloud& cloud,
+                                            const SensorSpec& sensor) {
+  perception::DepthNoiseModel::Options o;
+  if (sensor.depth_noise) {
+    o.a = sensor.depth_noise->a;
+    o.b = sensor.depth_noise->b;
+    o.c = sensor.depth_noise->c;
+  }
+  const perception::DepthNoiseModel model(o);
+  std::vector<float> v(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d r = cloud.points[i] - cloud.sensor_origin;
+    const double d = std::max(r.norm(), 1e-3);
+    const double uz2 = (r.z() / d) * (r.z() / d);
+    const double sz = model.axialSigma(d), sl = model.lateralSigma(d);
+    v[i] = static_cast<float>(uz2 * sz * sz + (1.0 - uz2) * sl * sl);
+  }
+  return v;
+}
+
+std::vector<std::string> gaitNames(const World& w) {
+  std::vector<std::string> names;
+  for (const auto& g : w.gaits()) names.push_back(g.name);
+  return names;
+}
+
+}  // namespace
+
+Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
+                   ExplorerOptions options, std::uint64_t seed)
+    : world_(std::move(world)),
+      params_(params),
+      options_(options),
+      seed_(seed),
+      geometry_(mapGeometry(*world_, params.get("cell_size"))),
+      sim_(world_, seed, SimulatorOptions::fromParameters(params)),
+      controller_(sim_, Controller::Options::fromParameters(params)),
+      grid_(geometry_, mapping::ElevationGridOptions::fromParameters(params)),
+
+      spatial_(mapping::SpatialGoalOptions::fromParameters(params)),
+      models_(gaitNames(*world_), geometry_,
+              learning::GaitCostModelOptions::fromParameters(params)),
+      measurement_(geometry_, learning::CostMeasurementOptions::fromParameters(params)),
+      learning_rng_(makeRng(seed, "learning")),
+      spatial_tick_(options.spatial_rate),
+      learning_tick_(options.learning_rate),
+      planning_tick_(options.planning_rate),
+      octree_tick_(options.octree_rate),
+      trajectory_tick_(2.0) {
+  const auto& b = world_->bounds();
+  bounds_ = {b.xmin, b.ymin, b.xmax, b.ymax};
+  result_.cost_goals_reached.assign(world_->gaits().size(), 0);
+  prev_cost_goals_.assign(world_->gaits().size(), -1);
+  if (options_.method == ExplorationMethod::SpatialOnly) controller_.useReactiveGaits();
+
+  // The robot stands on its footprint: those cells count as known (method-notes §9), at the
+  // elevation under the robot (it knows its own height above the ground it stands on).
+  const CellIndex c = robotCell();
+  known_centers_.push_back(c);
+  const double z = world_->elevationAt(sim_.pose().position).value_or(0.0);
+  for (const auto& o : planning::discOffsets(params.get("robot_radius"), geometry_.resolution)) {
+    const CellIndex k = c + o;
+    if (geometry_.contains(k)) grid_.assumeKnown(k, static_cast<float>(z));
+  }
+  lookAroundAtStart();
+}
+
+CellIndex Explorer::robotCell() const { return geometry_.cellOf(sim_.pose().position); }
+
+void Explorer::lookAroundAtStart() {
+  // Algorithm 1 starts with an empty map; a pitched camera does not see the ground under the
+  // robot, so it turns in place once to look around (method-notes §9).
+  sim_.turnInPlace(2.0 * M_PI);
+  looking_around_ = true;
+}
+
+void Explorer::addUserGoal(std::vector<CellIndex> sites) {
+  if (sites.empty()) throw InvalidInput("user goal: no sites");
+  user_goals_.emplace_back((std::int64_t{2} << 40) + next_user_goal_++, std::move(sites));
+  goals_changed_ = true;
+}
+
+std::optional<CellIndex> Explorer::currentGoal() const {
+  if (!current_) return std::nullopt;
+  return current_site_;
+}
+
+std::optional<GaitId> Explorer::currentGoalGait() const {
+  if (!current_ || current_->spatial) return std::nullopt;
+  return current_->gait;
+}
+
+std::size_t Explorer::costGoalCount() const { return models_.goalCount(); }
+
+void Explorer::mapFrame() {
+  perception::ColoredCloud cloud = sim_.sense();
+  if (cloud.empty()) return;
+  const auto variances = simulatedHeightVariances(cloud, world_->sensor());
+  grid_.addCloud(cloud, variances);
+}
+
+void Explorer::measureCost() {
+  const MotionSample& m = sim_.lastMotion();
+  if (m.state == MotionState::Idle && !controller_.samplingActive()) {
+    // Standing still measures nothing; the window pauses like it does for turning.
+  }
+  learning::CostSample s;
+  s.time = m.stamp;
+  s.p_map = m.pose.position;
+  s.gait = m.gait;
+  s.walking = m.state == MotionState::Walking || m.state == MotionState::Blocked;
+  if (auto obs = measurement_.addSample(s))
+    if (geometry_.contains(obs->cell)) models_.insertMeasurement(*obs);
+}
+
+void Explorer::refreshValid() {
+  grid_.updatePassability(params_.get("obstacle_roughness"));
+  known_centers_.back() = robotCell();
+  if (known_centers_.size() == 1) known_centers_.push_back(robotCell());
+  valid_ = planning::validRobotPositions(grid_.passability(), geometry_,
+                                         params_.get("robot_radius"), known_centers_);
+}
+
+void Explorer::updateSpatialGoals() {
+  refreshValid();
+  // Candidates: valid robot positions reachable from the robot (method-notes §3 step 1, §9).
+  const planning::CostMap flat =
+      planning::CostMap::flat(valid_, geometry_, planning::CostMapOptions::fromParameters(params_));
+  const planning::GridPlanner planner(flat);
+  Layer candidates = planner.reachableMask(robotCell());
+  spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
+  // A reached goal whose gain did not fall (an obstacle top taller than the sensor, a hole under
+  // an overhang) is retired and its unknown cells marked unobservable (method-notes §9).
+  bool retired = false;
+  for (const auto& r : reached_spatial_) {
+    const float now_gain = spatial_.informationGain()(r.cell.x(), r.cell.y());
+    if (std::isfinite(now_gain) && now_gain > 0.f && now_gain >= 0.9f * r.gain) {
+      spatial_.retire(r.cell, grid_);
+      retired = true;
+    }
+  }
+  reached_spatial_.clear();
+  if (retired) spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
+  result_.retired_goals = spatial_.retiredCount();
+  spatial_ready_ = true;
+  last_site_mask_ = std::move(candidates);
+}
+
+void Explorer::updateCostModels() {
+  grid_.updateDescriptors(params_.get("hist_radius"));
+  std::vector<Layer> bins;
+  bins.reserve(mapping::kDescriptorBins);
+  for (int k = 0; k < mapping::kDescriptorBins; ++k) bins.push_back(grid_.descriptor(k));
+  const auto table = learning::DescriptorTable::fromLayers(geometry_, bins);
+  const Layer* mask = last_site_mask_.size() > 0 ? &last_site_mask_ : nullptr;
+  models_.update(table, learning_rng_, mask);
+  models_ready_ = true;
+  if (options_.method != ExplorationMethod::SpatialOnly)
+    controller_.useCostModel(gaitCosts(), geometry_);
+}
+
+std::vector<Layer> Explorer::gaitCosts() {
+  std::vector<Layer> costs;
+  for (std::size_t g = 0; g < models_.size(); ++g)
+    costs.push_back(models_.model(static_cast<GaitId>(g)).planningCost());
+  return costs;
+}
+
+std::vector<Explorer::Goal> Explorer::currentGoals() const {
+  std::vector<Goal> goals;
+  for (const auto& c : spatial_goals_)
+    goals.push_back(Goal{geometry_.linear(c), true, false, 0, -1, {c}});
+  for (const auto& [id, sites] : user_goals_) goals.push_back(Goal{id, true, true, 0, -1, sites});
+  if (options_.method == ExplorationMethod::SpatialOnly) return goals;
+  for (std::size_t g = 0; g < models_.size(); ++g)
+    for (const auto& cg : models_.model(static_cast<GaitId>(g)).goals()) {
+      const std::int64_t id = (std::int64_t{1} << 40) + (static_cast<std::int64_t>(g) << 32) +
+                              static_cast<std::int64_t>(cg.class_id);
+      Goal goal{id, false, false, static_cast<GaitId>(g), cg.class_id, cg.sites};
+      const int cap = options_.max_sites_per_goal;
+      if (cap > 0 && static_cast<int>(goal.sites.size()) > cap) {
+        // Keep an evenly spaced subset (the lattice order is spatial), so the GTSP stays small.
+        std::vector<CellIndex> kept;
+        const double step = static_cast<double>(goal.sites.size()) / cap;
+        for (int i = 0; i < cap; ++i)
+          kept.push_back(goal.sites[static_cast<std::size_t>(std::floor(i * step))]);
+        goal.sites = std::move(kept);
+      }
+      goals.push_back(std::move(goal));
+    }
+  return goals;
+}
+
+void Explorer::plan() {
+  ++result_.replans;
+  refreshValid();
+  const auto cm_options = planning::CostMapOptions::fromParameters(params_);
+  if (options_.method == ExplorationMethod::SpatialOnly)
+    cost_map_ = planning::CostMap::flat(valid_, geometry_, cm_options);
+  else
+    cost_map_ = planning::CostMap::fromGaitCosts(gaitCosts(), valid_, geometry_, cm_options);
+  const planning::GridPlanner planner(cost_map_);
+  const std::vector<Goal> goals = currentGoals();
+  current_.reset();
+  if (goals.empty()) {
+    controller_.stop();
+    return;
+  }
+  // Sites: the robot first, then every goal's sites (a cell shared by two goals is two sites).
+  std::vector<CellIndex> sites{robotCell()};
+  std::vector<planning::SequencerGoal> sets;
+  for (const auto& g : goals) {
+    planning::SequencerGoal s;
+    s.id = g.id;
+    for (const auto& c : g.sites) {
+      s.sites.push_back(static_cast<int>(sites.size()));
+      sites.push_back(c);
+    }
+    sets.push_back(std::move(s));
+  }
+  const Eigen::MatrixXd D = planner.distanceMatrix(sites);
+  planning::GoalSequencerOptions so = planning::GoalSequencerOptions::fromParameters(params_);
+  so.method = options_.method == ExplorationMethod::Greedy ? planning::SequencerMethod::Greedy
+                                                           : planning::SequencerMethod::Gtsp;
+  so.time_limit_s = 0.0;  // iteration budget only: a seed reproduces the run on any machine
+  so.seed = seed_ + static_cast<std::uint64_t>(result_.replans);
+  const planning::GoalSequence seq = planning::GoalSequencer(so).plan(
+      D, sets, previous_plan_.order.empty() ? nullptr : &previous_plan_);
+  previous_plan_ = seq;
+  result_.dropped_sites += static_cast<int>(seq.dropped.size());
+  for (const auto& d : seq.dropped) {
+    if (result_.drop_reasons.size() < 10) result_.drop_reasons.push_back(d.reason);
+    // A user goal that cannot be reached is given up (reported); model goals come back from
+    // their models when the map changes.
+    user_goals_.erase(std::remove_if(user_goals_.begin(), user_goals_.end(),
+                                     [&](const auto& u) { return u.first == d.id; }),
+                      user_goals_.end());
+  }
+  if (seq.order.empty()) {
+    ++failed_plans_;
+    controller_.stop();
+    return;
+  }
+  failed_plans_ = 0;
+  const auto& first = seq.order.front();
+  current_ = goals[static_cast<std::size_t>(first.goal)];
+  current_site_ = sites[static_cast<std::size_t>(first.site)];
+  const planning::PathResult path = planner.aStar(robotCell(), current_site_);
+  if (!path.found()) {
+    ++failed_plans_;
+    current_.reset();
+    controller_.stop();
+    return;
+  }
+  std::vector<Position2> points;
+  points.reserve(path.cells.size());
+  for (const auto& c : path.cells) points.push_back(geometry_.center(c));
+  controller_.follow(points);
+}
+
+void Explorer::checkGoalReached() {
+  if (!current_) return;
+  const bool at_site = (robotCell() == current_site_).all();
+  if (!at_site && !controller_.pathFinished()) return;
+  if (!at_site) {
+    // The path ended elsewhere (blocked): plan again.
+    current_.reset();
+    goal_reached_ = true;
+    return;
+  }
+  last_progress_ = sim_.now();
+  if (current_->user) {
+    const std::int64_t id = current_->id;
+    user_goals_.erase(std::remove_if(user_goals_.begin(), user_goals_.end(),
+                                     [&](const auto& u) { return u.first == id; }),
+                      user_goals_.end());
+  } else if (current_->spatial) {
+    ++result_.spatial_goals_reached;
+    reached_spatial_.push_back(
+        {current_site_, spatial_.informationGain()(current_site_.x(), current_site_.y())});
+    if (options_.look_around_at_spatial_goals) {
+      controller_.stop();
+      sim_.turnInPlace(2.0 * M_PI);
+      looking_around_ = true;
+    }
+  } else {
+    // Algorithm 1 lines 12–15: sample the reached cost goal with its gait, straight ahead.
+    ++result_.cost_goals_reached[static_cast<std::size_t>(current_->gait)];
+    const Layer valid = valid_;
+    const GridGeometry g = geometry_;
+    controller_.startForwardSampling(current_->gait, world_->bounds(),
+                                     [valid, g](const Position2& p) {
+                                       const auto c = g.cellAt(p);
+                                       return c && valid((*c).x(), (*c).y()) > 0.5f;
+                                     });
+    sampling_ = true;
+  }
+  current_.reset();
+  goal_reached_ = true;
+}
+
+bool Explorer::checkTermination() {
+  if (!spatial_ready_ || !models_ready_ || sampling_ || looking_around_) return false;
+  if (!spatial_goals_.empty() || !user_goals_.empty()) return false;
+  if (options_.method != ExplorationMethod::SpatialOnly)
+    if (!models_.finished()) return false;
+  end(true, "no goals left");
+  return true;
+}
+
+void Explorer::end(bool finished, const std::string& reason) {
+  ended_ = true;
+  controller_.stop();
+  result_.finished = finished;
+  result_.reason = reason;
+  result_.exploration_time = sim_.now();
+  result_.path_length = controller_.pathLength();
+  result_.gait_time = controller_.gaitTimes();
+  result_.stuck_events = controller_.stuckEvents();
+  std::size_t known = 0;
+  for (int iy = 0; iy < geometry_.height; ++iy)
+    for (int ix = 0; ix < geometry_.width; ++ix)
+      if (grid_.isKnown(ix, iy) && world_->bounds().contains(geometry_.center(ix, iy))) ++known;
+  result_.explored_area_m2 =
+      static_cast<double>(known) * geometry_.resolution * geometry_.resolution;
+}
+
+bool Explorer::step() {
+  if (ended_) return false;
+  const Seconds t = sim_.now();
+  if (sim_.sensorDue()) mapFrame();
+  if (trajectory_tick_.due(t)) trajectory_.emplace_back(sim_.pose().position, sim_.gait());
+
+  if (looking_around_ && !sim_.turningInPlace()) looking_around_ = false;
+  if (sampling_ && !controller_.samplingActive()) sampling_ = false;
+
+  if (!looking_around_ && spatial_tick_.due(t)) {
+    const auto before = spatial_goals_;
+    updateSpatialGoals();
+    if (before.size() != spatial_goals_.size() ||
+        !std::equal(before.begin(), before.end(), spatial_goals_.begin(),
+                    [](const CellIndex& a, const CellIndex& b) { return (a == b).all(); }))
+      goals_changed_ = true;
+  }
+  if (!looking_around_ && spatial_ready_ && learning_tick_.due(t)) {
+    updateCostModels();
+    for (std::size_t g = 0; g < models_.size(); ++g) {
+      const int n = static_cast<int>(models_.model(static_cast<GaitId>(g)).goalCount());
+      if (n != prev_cost_goals_[g]) goals_changed_ = true;
+      prev_cost_goals_[g] = n;
+    }
+    if (options_.method != ExplorationMethod::SpatialOnly) goals_changed_ = true;
+  }
+
+  checkGoalReached();
+  if (checkTermination()) return false;
+
+  if (!looking_around_ && !sampling_ && spatial_ready_ && models_ready_ &&
+      (goals_changed_ || goal_reached_ || !current_) && planning_tick_.due(t)) {
+    goals_changed_ = goal_reached_ = false;
+    plan();
+  }
+
+  controller_.update();
+  sim_.step();
+  measureCost();
+
+  if (controller_.pathLength() > last_length_ + 0.05) {
+    last_length_ = controller_.pathLength();
+    last_progress_ = sim_.now();
+  }
+  if (sim_.now() >= options_.max_time) {
+    end(false, "max time reached");
+    return false;
+  }
+  if (failed_plans_ >= 5) {
+    end(false, "no reachable goal");
+    return false;
+  }
+  if (sim_.now() - last_progress_ > options_.no_progress_timeout) {
+    end(false, "robot made no progress for " + std::to_string(options_.no_progress_timeout) + " s");
+    return false;
+  }
+  return true;
+}
+
+ExplorationResult Explorer::run(const std::function<void(Seconds)>& progress) {
+  std::int64_t k = 0;
+  while (step())
+    if (progress && (++k % 2000) == 0) progress(sim_.now());
+  return result_;
+}
+
+}  // namespace travex::robot

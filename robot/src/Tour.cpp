@@ -1,0 +1,216 @@
+#include "travex/robot/Tour.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "travex/core/AtomicFile.hpp"
+#include "travex/core/Error.hpp"
+#include "travex/planning/CostMap.hpp"
+#include "travex/planning/Footprint.hpp"
+#include "travex/planning/GridPlanner.hpp"
+#include "travex/robot/Controller.hpp"
+#include "travex/robot/Simulator.hpp"
+
+namespace travex::robot {
+
+Navigator parseNavigator(const std::string& name) {
+  if (name == "learned") return Navigator::Learned;
+  if (name == "baseline") return Navigator::Baseline;
+  if (name == "gait-selection") return Navigator::GaitSelection;
+  throw InvalidConfig("--navigator: '" + name + "' is not one of learned|baseline|gait-selection");
+}
+
+const char* navigatorName(Navigator n) {
+  switch (n) {
+    case Navigator::Learned:
+      return "learned";
+    case Navigator::Baseline:
+      return "baseline";
+    case Navigator::GaitSelection:
+      return "gait-selection";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr int kNavigationVersion = 1;
+
+void writeLayerTiff(const std::filesystem::path& file, const Layer& layer) {
+  const int W = static_cast<int>(layer.rows()), H = static_cast<int>(layer.cols());
+  cv::Mat img(H, W, CV_32F);
+  for (int iy = 0; iy < H; ++iy)
+    for (int ix = 0; ix < W; ++ix) img.at<float>(H - 1 - iy, ix) = layer(ix, iy);
+  writeAtomically(file, [&](const std::filesystem::path& tmp) {
+    if (!cv::imwrite(tmp.string(), img)) throw InvalidInput(file.string() + ": cannot write");
+  });
+}
+
+Layer readLayerTiff(const std::filesystem::path& file, int W, int H) {
+  const cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  if (img.empty()) throw InvalidInput(file.string() + ": missing or not a readable TIFF");
+  if (img.type() != CV_32F || img.cols != W || img.rows != H)
+    throw InvalidInput(file.string() + ": expected a " + std::to_string(W) + "x" +
+                       std::to_string(H) + " float32 image");
+  Layer l(W, H);
+  for (int iy = 0; iy < H; ++iy)
+    for (int ix = 0; ix < W; ++ix) l(ix, iy) = img.at<float>(H - 1 - iy, ix);
+  return l;
+}
+
+}  // namespace
+
+void NavigationModel::save(const std::filesystem::path& dir) const {
+  std::filesystem::create_directories(dir);
+  YAML::Emitter y;
+  y << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "travex-navigation-model"
+    << YAML::Key << "version" << YAML::Value << kNavigationVersion << YAML::Key << "resolution"
+    << YAML::Value << geometry.resolution << YAML::Key << "origin" << YAML::Value << YAML::Flow
+    << YAML::BeginSeq << geometry.origin.x() << geometry.origin.y() << YAML::EndSeq << YAML::Key
+    << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << geometry.width << geometry.height
+    << YAML::EndSeq << YAML::Key << "gaits" << YAML::Value << YAML::Flow << gaits << YAML::EndMap;
+  writeLayerTiff(dir / "passability.tif", passability);
+  for (std::size_t g = 0; g < gaits.size(); ++g)
+    writeLayerTiff(dir / ("cost_" + gaits[g] + ".tif"), gait_costs[g]);
+  writeTextAtomically(dir / "navigation.yaml", std::string(y.c_str()) + "\n");
+}
+
+NavigationModel NavigationModel::load(const std::filesystem::path& dir) {
+  const auto file = dir / "navigation.yaml";
+  YAML::Node y;
+  try {
+    y = YAML::LoadFile(file.string());
+  } catch (const YAML::BadFile&) {
+    throw InvalidInput(file.string() +
+                       ": no navigation model here (expected the model/ folder "
+                       "of a travex explore run)");
+  } catch (const YAML::Exception& e) {
+    throw InvalidInput(file.string() + ": malformed YAML: " + e.what());
+  }
+  NavigationModel m;
+  try {
+    if (y["format"].as<std::string>() != "travex-navigation-model" ||
+        y["version"].as<int>() != kNavigationVersion)
+      throw InvalidInput(file.string() + ": not a travex navigation model of version " +
+                         std::to_string(kNavigationVersion));
+    m.geometry.resolution = y["resolution"].as<double>();
+    m.geometry.origin = Position2(y["origin"][0].as<double>(), y["origin"][1].as<double>());
+    m.geometry.width = y["size"][0].as<int>();
+    m.geometry.height = y["size"][1].as<int>();
+    m.gaits = y["gaits"].as<std::vector<std::string>>();
+  } catch (const YAML::Exception& e) {
+    throw InvalidInput(file.string() + ": missing or malformed key: " + e.what());
+  }
+  if (m.geometry.resolution <= 0 || m.geometry.width <= 0 || m.geometry.height <= 0 ||
+      m.gaits.empty())
+    throw InvalidInput(file.string() + ": bad geometry or no gaits");
+  m.passability = readLayerTiff(dir / "passability.tif", m.geometry.width, m.geometry.height);
+  for (const auto& g : m.gaits)
+    m.gait_costs.push_back(
+        readLayerTiff(dir / ("cost_" + g + ".tif"), m.geometry.width, m.geometry.height));
+  return m;
+}
+
+TourOptions TourOptions::fromParameters(const Parameters& p) {
+  TourOptions o;
+  o.segment_timeout = p.get("tour_segment_timeout");
+  return o;
+}
+
+TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navigator navigator,
+                     const NavigationModel* model, const Parameters& params, std::uint64_t seed) {
+  if (navigator != Navigator::Baseline && model == nullptr)
+    throw InvalidConfig(std::string("--navigator ") + navigatorName(navigator) + " needs --model");
+  if (model && model->gaits.size() != world->gaits().size())
+    throw InvalidInput("--model: the model has " + std::to_string(model->gaits.size()) +
+                       " gaits, the world " + std::to_string(world->gaits().size()));
+  if (model)
+    for (std::size_t g = 0; g < model->gaits.size(); ++g)
+      if (model->gaits[g] != world->gaits()[g].name)
+        throw InvalidInput("--model: gait '" + model->gaits[g] + "' is not the world's gait '" +
+                           world->gaits()[g].name + "'");
+  if (tour.points.size() < 2)
+    throw InvalidInput("tour '" + tour.name + "' has fewer than 2 points");
+  const TourOptions options = TourOptions::fromParameters(params);
+  const auto cm_options = planning::CostMapOptions::fromParameters(params);
+
+  // The map the navigator plans on: the model's, or the world's true geometry.
+  GridGeometry g;
+  Layer valid;
+  if (model) {
+    g = model->geometry;
+    valid = planning::validRobotPositions(model->passability, g, params.get("robot_radius"));
+  } else {
+    g = world->geometry();
+    valid = world->validPositions();
+  }
+  planning::CostMap cost_map =
+      navigator == Navigator::Learned
+          ? planning::CostMap::fromGaitCosts(model->gait_costs, valid, g, cm_options)
+          : planning::CostMap::flat(valid, g, cm_options);
+  const planning::GridPlanner planner(cost_map);
+
+  const Position2 d = tour.points[1] - tour.points[0];
+  const Pose2 start{tour.points[0], std::atan2(d.y(), d.x())};
+  Simulator sim(world, seed, SimulatorOptions::fromParameters(params), start);
+  Controller controller(sim, Controller::Options::fromParameters(params));
+  if (navigator == Navigator::Baseline)
+    controller.useReactiveGaits();
+  else
+    controller.useCostModel(model->gait_costs, g);
+
+  TourResult r;
+  Ticker trajectory_tick(2.0);
+  for (std::size_t i = 1; i < tour.points.size(); ++i) {
+    const Seconds t0 = sim.now();
+    const CellIndex target = g.cellOf(tour.points[i]);
+    bool reached = false;
+    for (int attempt = 0; attempt <= options.replans && !reached; ++attempt) {
+      const CellIndex from = g.cellOf(sim.pose().position);
+      if ((from == target).all()) {
+        reached = true;
+        break;
+      }
+      const planning::PathResult path = planner.aStar(from, target);
+      if (!path.found()) {
+        r.reason =
+            std::string("segment ") + std::to_string(i) + ": " + planning::toString(path.status);
+        break;
+      }
+      std::vector<Position2> points;
+      for (const auto& c : path.cells) points.push_back(g.center(c));
+      controller.follow(points);
+      while (sim.now() - t0 < options.segment_timeout) {
+        controller.update();
+        sim.step();
+        if (trajectory_tick.due(sim.now()))
+          r.trajectory.emplace_back(sim.pose().position, sim.gait());
+        if (controller.pathFinished()) break;
+      }
+      reached = (g.cellOf(sim.pose().position) == target).all();
+      if (sim.now() - t0 >= options.segment_timeout) {
+        r.reason = "segment " + std::to_string(i) + ": not reached within " +
+                   std::to_string(options.segment_timeout) + " s";
+        break;
+      }
+    }
+    if (!reached) {
+      if (r.reason.empty())
+        r.reason = "segment " + std::to_string(i) + ": path ended short of the waypoint";
+      r.reached = false;
+      r.failed_segment = static_cast<int>(i) - 1;
+      break;
+    }
+    r.segments.push_back(sim.now() - t0);
+  }
+  controller.stop();
+  for (Seconds s : r.segments) r.total += s;
+  r.path_length = controller.pathLength();
+  r.stuck_events = controller.stuckEvents();
+  return r;
+}
+
+}  // namespace travex::robot
