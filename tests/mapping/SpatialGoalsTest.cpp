@@ -320,3 +320,51 @@ TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {
   EXPECT_LT(sum_abs_diff / sum_naive, 0.05);
   EXPECT_NEAR(sum_fast / sum_naive, 1.0, 0.03);
 }
+
+TEST(SpatialGoals, GainStrideEvaluatesOncePerBlock) {
+  const GridGeometry g{0.1, Position2::Zero(), 50, 40};
+  const auto grid = makeGrid(g, [](int ix, int iy) {
+    if (ix >= 20 && ix <= 21 && iy >= 5 && iy <= 30) return 0.8;  // a wall
+    return ix <= 30 && iy <= 32 ? 0.0 : double(NAN);
+  });
+  const auto cand = knownCandidates(grid);
+  SpatialGoalOptions exact_opt;
+  exact_opt.sensor_range = 1.2;
+  SpatialGoalOptions block_opt = exact_opt;
+  block_opt.gain_stride = 2;
+  SpatialGoals exact(exact_opt), block(block_opt);
+  exact.identify(grid, cand, kNoBounds);
+  block.identify(grid, cand, kNoBounds);
+  int compared = 0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      if (cand(ix, iy) == 0.0f) {
+        EXPECT_EQ(block.informationGain()(ix, iy), 0.0f);
+        continue;
+      }
+      const CellIndex s = block.sensingCell(grid, CellIndex(ix, iy));
+      EXPECT_EQ(s.x() % 2, 0);
+      EXPECT_EQ(s.y() % 2, 0);
+      // Every candidate of a block carries the exact gain of the block's sensing cell.
+      double at_s = 0.0;
+      exact.forEachObservable(grid, exact.cellGain(), s,
+                              [&](const CellIndex&, float v) { at_s += v; });
+      EXPECT_NEAR(block.informationGain()(ix, iy), at_s, 1e-4 * (1.0 + at_s)) << ix << "," << iy;
+      if (cand(s.x(), s.y()) > 0.0f) {
+        EXPECT_NEAR(block.informationGain()(ix, iy), exact.informationGain()(s.x(), s.y()),
+                    1e-4 * (1.0 + at_s));
+        ++compared;
+      }
+    }
+  EXPECT_GT(compared, 300);
+  // Retiring a goal under the stride clears the gain of its whole block.
+  auto retired = grid;
+  ASSERT_FALSE(block.goals().empty());
+  const CellIndex goal = block.goals().front();
+  block.retire(goal, retired);
+  block.identify(retired, cand, kNoBounds);
+  EXPECT_EQ(block.informationGain()(goal.x(), goal.y()), 0.0f);
+  travex::Parameters large(travex::Profile::Large);
+  EXPECT_EQ(SpatialGoalOptions::fromParameters(large).gain_stride, 2);
+  EXPECT_EQ(SpatialGoalOptions::fromParameters(travex::Parameters()).gain_stride, 1);
+}

@@ -197,13 +197,29 @@ void runProfile(const std::string& name, double resolution, double sensor_range,
                   "target: identify < 100 ms on one core"});
 }
 
+/// The 1-minute load average: wall-clock figures on a shared machine are only meaningful with it.
+std::string loadAverage() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (!f) return "?";
+  char buf[64] = {0};
+  const bool ok = std::fgets(buf, sizeof buf, f) != nullptr;
+  std::fclose(f);
+  if (!ok) return "?";
+  std::string s(buf);
+  return s.substr(0, s.find(' '));
+}
+
 std::vector<BenchResult> runSpatialBench(const BenchContext& ctx) {
   std::vector<BenchResult> rows;
+  const std::string load_before = loadAverage();
   // The profiles' Table 3 values and their gain_stride (core/params/Mapping.inc).
   runProfile("small 200x250", 0.05, 2.5, 0.5, 0.25, 1, ctx.quick ? 16 : 4, ctx.quick, rows);
   runProfile("large 200x250", 0.10, 10.0, 2.0, 0.40, 2, ctx.quick ? 256 : 64, ctx.quick, rows);
   runProfile("large 200x250 gain_stride=1", 0.10, 10.0, 2.0, 0.40, 1, ctx.quick ? 256 : 64,
              ctx.quick, rows);
+  for (auto& r : rows)
+    if (r.case_name.rfind("cell gain", 0) == 0)
+      r.note += "; load average " + load_before + " before, " + loadAverage() + " after";
   return rows;
 }
 
