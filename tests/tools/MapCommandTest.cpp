@@ -1,0 +1,281 @@
+// `travex map` end to end: the built executable (TRAVEX_EXE) on real and on broken inputs.
+
+#include <gtest/gtest.h>
+#include <octomap/AbstractOcTree.h>
+#include <octomap/ColorOcTree.h>
+#include <sys/wait.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "travex/perception/CloudSource.hpp"
+
+namespace travex {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() /
+            ("travex-map-" + std::to_string(rd()) + "-" + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+/// Runs `travex map ARGS` with stdout and stderr captured in files of `dir`.
+RunResult travexMap(const std::vector<std::string>& args, const fs::path& dir) {
+  std::string cmd = quote(TRAVEX_EXE) + " map";
+  for (const auto& a : args) cmd += " " + quote(a);
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string());
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::size_t lines(const std::string& s) {
+  std::size_t n = 0;
+  for (char c : s) n += c == '\n';
+  return n + (!s.empty() && s.back() != '\n');
+}
+
+const std::string kMilk =
+    std::string(TRAVEX_SHARED_DATA) + "/pcl_rgbd/milk_cartoon_all_small_clorox.pcd";
+// Optical frame (x right, y down, z forward) → z-up map (x forward, y left, z up), 1 m high.
+const std::string kPose = "0,0,1,0.5,-0.5,0.5,-0.5";
+
+TEST(MapCommand, MapsARealFrameIntoAZUpGridAndAReadableOctree) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  TempDir tmp;
+  const fs::path out = tmp.path() / "map";
+  const RunResult r = travexMap({kMilk, "--pose", kPose, "--out", out.string()}, tmp.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  // The transformed points' z range, computed here from the file and the pose.
+  const perception::ColoredCloud cloud = perception::readCloud(kMilk);
+  const Eigen::Quaterniond q(0.5, -0.5, 0.5, -0.5);
+  double zmin = INFINITY, zmax = -INFINITY;
+  std::size_t valid = 0;
+  for (const auto& p : cloud.points) {
+    if (!p.allFinite()) continue;
+    const double z = (q * p).z() + 1.0;
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
+    ++valid;
+  }
+  const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
+  for (const char* key :
+       {"inputs", "points_in", "points_used", "points_rejected", "local_origin", "resolution",
+        "cells_known", "area_known_m2", "elevation_min", "elevation_max", "passable_fraction",
+        "octree_nodes", "time_s", "parameters"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  for (const char* key : {"nan", "no_return", "range", "outlier"})
+    EXPECT_TRUE(s["points_rejected"].contains(key)) << key;
+  EXPECT_EQ(s["points_in"].get<std::size_t>(), 307200u);
+  EXPECT_EQ(s["points_rejected"]["nan"].get<std::size_t>(), 307200u - valid);
+  EXPECT_EQ(s["points_used"].get<std::size_t>(), valid);  // no range crop without --max-range
+  EXPECT_EQ(s["local_origin"], nlohmann::json({0.0, 0.0, 0.0}));
+  EXPECT_DOUBLE_EQ(s["resolution"].get<double>(), 0.05);
+  EXPECT_GT(s["cells_known"].get<int>(), 100);
+  EXPECT_NEAR(s["area_known_m2"].get<double>(), s["cells_known"].get<double>() * 0.0025, 1e-9);
+  EXPECT_NEAR(s["elevation_min"].get<double>(), zmin, 0.05);
+  EXPECT_NEAR(s["elevation_max"].get<double>(), zmax, 0.05);
+  EXPECT_GE(s["passable_fraction"].get<double>(), 0.0);
+  EXPECT_LE(s["passable_fraction"].get<double>(), 1.0);
+
+  // grid/: a GeoTIFF and its YAML side file as cli.md lists them.
+  ASSERT_TRUE(fs::exists(out / "grid" / "grid.tif"));
+  const YAML::Node y = YAML::LoadFile((out / "grid" / "grid.yaml").string());
+  EXPECT_DOUBLE_EQ(y["resolution"].as<double>(), 0.05);
+  EXPECT_EQ(y["local_origin"].size(), 3u);
+  std::vector<std::string> layers;
+  for (const auto& l : y["layers"]) layers.push_back(l.as<std::string>());
+  for (const char* l :
+       {"elevation", "elevation_variance", "color_r", "passability", "descriptor_8"})
+    EXPECT_NE(std::find(layers.begin(), layers.end(), l), layers.end()) << l;
+  bool png = false;
+  for (const auto& e : fs::directory_iterator(out)) png |= e.path().extension() == ".png";
+  EXPECT_TRUE(png);
+
+  // octomap.ot is an OctoMap colour octree that OctoMap reads back.
+  std::unique_ptr<octomap::AbstractOcTree> tree(
+      octomap::AbstractOcTree::read((out / "octomap.ot").string()));
+  ASSERT_TRUE(tree);
+  auto* color = dynamic_cast<octomap::ColorOcTree*>(tree.get());
+  ASSERT_NE(color, nullptr) << tree->getTreeType();
+  EXPECT_DOUBLE_EQ(color->getResolution(), 0.05);
+  EXPECT_EQ(color->size(), s["octree_nodes"].get<std::size_t>());
+  // The nearest valid pixel's point is occupied in the octree.
+  const auto nearest = std::min_element(cloud.points.begin(), cloud.points.end(),
+                                        [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                                          const double za = a.allFinite() ? a.z() : INFINITY;
+                                          const double zb = b.allFinite() ? b.z() : INFINITY;
+                                          return za < zb;
+                                        });
+  const Eigen::Vector3d pm = q * *nearest + Eigen::Vector3d(0, 0, 1);
+  const octomap::OcTreeNode* node = color->search(pm.x(), pm.y(), pm.z());
+  ASSERT_NE(node, nullptr);
+  EXPECT_TRUE(color->isNodeOccupied(node));
+}
+
+void writeFile(const fs::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary);
+  out << bytes;
+}
+
+std::string pcd(const std::string& body, int n, const std::string& data = "ascii") {
+  return "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+         std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
+         "\nDATA " + data + "\n" + body;
+}
+
+std::string garbage(std::size_t n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::string s(n, '\0');
+  for (auto& c : s) c = static_cast<char>(gen() & 0xFF);
+  return s;
+}
+
+/// Exit 2, exactly one line on stderr containing `needle`, and nothing written.
+void expectRefused(const std::vector<std::string>& args, const std::string& needle,
+                   const fs::path& tmp) {
+  const fs::path out = tmp / "out";
+  std::vector<std::string> all = args;
+  all.push_back("--out");
+  all.push_back(out.string());
+  const RunResult r = travexMap(all, tmp);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << "outputs left in " << out;
+}
+
+TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
+  TempDir tmp;
+  const fs::path d = tmp.path();
+  const std::string ply_head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  writeFile(d / "garbage.pcd", garbage(4000, 1));
+  writeFile(d / "garbage.ply", garbage(4000, 2));
+  writeFile(d / "garbage.ptx", garbage(4000, 3));
+  writeFile(d / "trunc.pcd", pcd("1 2 3\n4 5\n", 3));
+  std::string bin = pcd("", 1000, "binary");
+  bin += garbage(100, 4);
+  writeFile(d / "trunc-binary.pcd", bin);
+  writeFile(d / "trunc.ply", ply_head + "1 2 3\n");
+  writeFile(d / "trunc.ptx",
+            "2\n2\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
+            "0 0 0 1\n1 2 3 0.5\n");
+  writeFile(d / "noxyz.pcd",
+            "# .PCD v0.7\nVERSION 0.7\nFIELDS a b\nSIZE 4 4\nTYPE F F\n"
+            "COUNT 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\n"
+            "DATA ascii\n1 2\n");
+  writeFile(d / "nan.pcd", pcd("nan nan nan\nnan nan nan\n", 2));
+  writeFile(d / "empty.pcd", pcd("", 0));
+  writeFile(d / "empty.ply",
+            "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
+            "property float y\nproperty float z\nend_header\n");
+  writeFile(d / "absurd.pcd", pcd("1e30 0 0\n1 2 3\n", 2));
+  writeFile(d / "good.pcd", pcd("1 2 3\n1.2 2 3\n", 2));
+  for (const char* name : {"garbage.pcd", "garbage.ply", "garbage.ptx", "trunc.pcd",
+                           "trunc-binary.pcd", "trunc.ply", "trunc.ptx", "noxyz.pcd", "nan.pcd",
+                           "empty.pcd", "empty.ply", "absurd.pcd", "missing.pcd"}) {
+    SCOPED_TRACE(name);
+    const std::string file = (d / name).string();
+    expectRefused({file}, file, d);
+  }
+  // A bad second input fails before anything is written, naming that input.
+  expectRefused({(d / "good.pcd").string(), (d / "absurd.pcd").string()},
+                (d / "absurd.pcd").string(), d);
+  // Flags.
+  const std::string good = (d / "good.pcd").string();
+  expectRefused({good, "--cell-size", "-0.05"}, "--cell-size", d);
+  expectRefused({good, "--cell-size=-1"}, "--cell-size", d);
+  expectRefused({good, "--pose", "0,0,0,2,0,0,0"}, "--pose", d);
+  expectRefused({good, "--pose", "1,2,3"}, "--pose", d);
+  expectRefused({good, "--bounds", "5,5,1,1"}, "--bounds", d);
+  expectRefused({good, "--bounds", "100,100,101,101"}, "--bounds", d);
+  expectRefused({good, "--max-range", "0"}, "--max-range", d);
+  expectRefused({good, "--set", "voxel_size=-1"}, "voxel_size", d);
+}
+
+TEST(MapCommand, GridsBeyondMaxCellsAreRefusedUpFront) {
+  TempDir tmp;
+  const fs::path d = tmp.path();
+  // Two points 1 km apart: 2·10⁴ × 1 cells at 5 cm, fine; at 1 mm, 10⁶ × 1 would pass too, so
+  // spread in y as well: 1 km × 1 km at 5 cm = 4·10⁸ cells.
+  writeFile(d / "wide.pcd", pcd("0 0 0\n1000 1000 0\n", 2));
+  expectRefused({(d / "wide.pcd").string()}, "--cell-size", d);
+  const RunResult ok =
+      travexMap({(d / "wide.pcd").string(), "--cell-size", "1", "--out", (d / "ok").string()}, d);
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  expectRefused({(d / "wide.pcd").string(), "--cell-size", "1", "--max-cells", "1000"},
+                "--max-cells", d);
+}
+
+// Georeferenced input: x, y shifted by the first input's rounded centre, recorded in both files.
+TEST(MapCommand, GeoreferencedPtxGetsALocalOrigin) {
+  const std::string ptx =
+      std::string(TRAVEX_SHARED_DATA) + "/ptx_samples/multiple-and-transform.ptx";
+  if (!fs::exists(ptx)) GTEST_SKIP() << "test data missing: " << ptx;
+  TempDir tmp;
+  const fs::path out = tmp.path() / "map";
+  // Scan 1's recorded origin (600000, 800000, 400) lies ~60 km from its points, beyond the
+  // octree's reach: refused with a remedy, then mapped with a ray origin over the points.
+  expectRefused({ptx, "--cell-size", "1"}, "--sensor-origin", tmp.path());
+  const RunResult r = travexMap(
+      {ptx, "--cell-size", "1", "--sensor-origin", "636900,849050,460", "--out", out.string()},
+      tmp.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(s["points_in"].get<int>(), 8);
+  // Bounds x 636699.38–637012.24, y 848991.01–849106.66: centre rounded to 1 m.
+  EXPECT_EQ(s["local_origin"], nlohmann::json({636856.0, 849049.0, 0.0}));
+  const YAML::Node y = YAML::LoadFile((out / "grid" / "grid.yaml").string());
+  EXPECT_DOUBLE_EQ(y["local_origin"][0].as<double>(), 636856.0);
+  EXPECT_DOUBLE_EQ(y["local_origin"][1].as<double>(), 849049.0);
+  // Elevations are not shifted: the PTX's z values 425–447 m.
+  EXPECT_GT(s["elevation_min"].get<double>(), 420.0);
+  EXPECT_LT(s["elevation_max"].get<double>(), 450.0);
+}
+
+}  // namespace
+}  // namespace travex

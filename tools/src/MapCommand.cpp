@@ -1,0 +1,262 @@
+// travex map INPUT... : builds the map (colour octree, 2.5D colour-elevation grid, renderings)
+// from recorded point clouds, exactly as cli.md's `travex map` section says. Everything is read
+// and validated before anything is written; each output file is written atomically.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "Command.hpp"
+#include "Common.hpp"
+#include "travex/core/Error.hpp"
+#include "travex/mapping/GridIO.hpp"
+#include "travex/mapping/Mapper.hpp"
+#include "travex/mapping/Render.hpp"
+#include "travex/perception/CloudInputs.hpp"
+#include "travex/perception/NoiseModel.hpp"
+
+namespace travex::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// OctoMap keys are 16-bit: coordinates must stay within ±32768 voxels of the origin.
+constexpr double kOctreeHalfVoxels = 32000.0;
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+class MapCommand : public Command {
+ public:
+  std::string name() const override { return "map"; }
+  std::string description() const override {
+    return "Build the map (colour octree, colour-elevation grid, renderings) from recorded clouds";
+  }
+
+  void configure(CLI::App& app) override {
+    app.add_option("INPUT", inputs_, "point clouds: .pcd .ply .ptx .e57 (several are fused)")
+        ->required();
+    app.add_option("--cell-size", cell_size_, "grid cell size d_nu [m] (parameter cell_size)");
+    app.add_option("--pose", pose_,
+                   "sensor pose in the map frame T_map_sensor: x,y,z,qw,qx,qy,qz; replaces a "
+                   "PCD VIEWPOINT or a scan's own pose");
+    app.add_option("--sensor-origin", sensor_origin_, "ray-casting origin x,y,z [m] (map frame)");
+    app.add_option("--max-range", max_range_,
+                   "drop points farther than this from the sensor [m]; recordings are not "
+                   "range-cropped otherwise");
+    app.add_option("--bounds", bounds_, "crop xmin,ymin,xmax,ymax [m] in the (shifted) map frame");
+    app.add_option("--max-cells", max_cells_, "refuse grids with more cells (default 2e7)");
+    app.add_option("--noise-model", noise_model_,
+                   "height noise: auto (organized frames: depth camera D435, others: constant "
+                   "scan_variance), depth, constant")
+        ->check(CLI::IsMember({"auto", "depth", "constant"}));
+    opts_.add(app, "out/map", false);
+  }
+
+  int run() override {
+    const auto t0 = std::chrono::steady_clock::now();
+    // 1. Flags, before any file is read.
+    Parameters params = opts_.resolve();
+    if (cell_size_) {
+      if (!(std::isfinite(*cell_size_) && *cell_size_ > 0.0))
+        throw InvalidConfig("--cell-size: must be a positive number of metres, got " +
+                            fmt(*cell_size_));
+      params.set("cell_size", *cell_size_, "--cell-size");
+    }
+    const double res = params.get("cell_size");
+    perception::CloudInputs::Options in;
+    in.cell_size = res;
+    in.progress = opts_.showProgress();
+    in.scan_period = 2.0 * params.get("scanning_duration") + 1.0;
+    in.filter = perception::FrameFilter::Options::fromParameters(params);
+    if (pose_) in.pose = parsePose(*pose_);
+    if (sensor_origin_) {
+      const auto v = parseNumberList(*sensor_origin_, 3, "--sensor-origin");
+      in.sensor_origin = Position3(v[0], v[1], v[2]);
+    }
+    if (max_range_) {
+      if (!(std::isfinite(*max_range_) && *max_range_ > 0.0))
+        throw InvalidConfig("--max-range: must be a positive number of metres, got " +
+                            fmt(*max_range_));
+      in.filter.max_range = *max_range_;
+    }
+    std::optional<Eigen::AlignedBox2d> bounds;
+    if (bounds_) {
+      const auto b = parseNumberList(*bounds_, 4, "--bounds");
+      if (!(b[0] < b[2] && b[1] < b[3]))
+        throw InvalidConfig("--bounds: need xmin < xmax and ymin < ymax, got " + *bounds_);
+      bounds = Eigen::AlignedBox2d(Eigen::Vector2d(b[0], b[1]), Eigen::Vector2d(b[2], b[3]));
+      const double inf = std::numeric_limits<double>::infinity();
+      in.filter.bounds =
+          Eigen::AlignedBox3d(Eigen::Vector3d(b[0], b[1], -inf), Eigen::Vector3d(b[2], b[3], inf));
+    }
+    if (!(max_cells_ > 0.0)) throw InvalidConfig("--max-cells: must be positive");
+    std::vector<fs::path> paths(inputs_.begin(), inputs_.end());
+
+    // 2. First pass: read and validate every input, bounds, local origin.
+    perception::CloudInputs inputs(paths, in);
+    const Eigen::Vector3d& local_origin = inputs.localOrigin();
+    Eigen::AlignedBox3d mapped = inputs.bounds();
+    if (in.filter.bounds) mapped = mapped.intersection(*in.filter.bounds);
+    const GridGeometry geometry = gridGeometry(inputs.bounds(), bounds, res);
+    checkOctreeRange(mapped, res, "inputs reach ", "--bounds");
+    checkOctreeRange(inputs.originBounds(), res, "scan sensor origins reach ", "--sensor-origin");
+
+    // 3. Second pass: filter, noise, integrate.
+    const perception::DepthNoiseModel depth_model;
+    const perception::ConstantVarianceModel scan_model =
+        perception::ConstantVarianceModel::fromParameters(params);
+    mapping::Mapper mapper(geometry, params, true);
+    const double ray_range = max_range_ ? *max_range_ : -1.0;
+    std::size_t used = 0, inserted = 0;
+    std::string model_used;
+    const perception::RejectCounts filtered = inputs.forEachFrame(
+        [&](perception::FilteredFrame& frame, const perception::FrameInfo& info) {
+          const bool depth = noise_model_ == "depth" || (noise_model_ == "auto" && info.organized);
+          const perception::NoiseModel& model =
+              depth ? static_cast<const perception::NoiseModel&>(depth_model) : scan_model;
+          const std::string name = depth ? "depth" : "constant";
+          if (model_used.empty())
+            model_used = name;
+          else if (model_used != name)
+            model_used = "mixed";
+          used += frame.used;
+          inserted += frame.cloud.size();
+          if (frame.cloud.empty()) return;
+          const std::vector<float> variances =
+              perception::heightVariances(frame.cloud, frame.cloud.T_frame_sensor, model);
+          mapper.integrate(frame.cloud, variances, ray_range);
+        });
+    if (used == 0)
+      throw InvalidInput(paths.front().string() +
+                         ": no point left after the crops (--bounds, --max-range)");
+    mapper.finish();
+
+    // 4. Outputs, each atomically; summary.json last.
+    const fs::path out = opts_.outDir();
+    perception::RejectCounts rejected = inputs.readerRejected();
+    rejected += filtered;
+    mapper.octree()->write(out / "octomap.ot");
+    mapping::saveGrid(mapper.grid(), out / "grid", local_origin, "map");
+    // PNGs of at least ~512 px on their long side, one cell up to 8×8 px.
+    const int scale = std::clamp(512 / std::max(geometry.width, geometry.height), 1, 8);
+    mapping::writeGridPngs(mapper.grid(), out, mapper.obstacleRoughness(), scale);
+
+    const auto& grid = mapper.grid();
+    const Layer& elevation = grid.elevation();
+    const Layer& passability = grid.passability();
+    double zmin = 0.0, zmax = 0.0;
+    std::size_t known = 0, passable = 0;
+    for (Eigen::Index i = 0; i < elevation.size(); ++i) {
+      const float h = elevation.data()[i];
+      if (!std::isfinite(h)) continue;
+      zmin = known ? std::min<double>(zmin, h) : h;
+      zmax = known ? std::max<double>(zmax, h) : h;
+      ++known;
+      passable += passability.data()[i] == 1.0f;
+    }
+    json j;
+    j["inputs"] = inputs_;
+    j["points_in"] = inputs.records();
+    j["points_used"] = used;
+    j["points_rejected"] = {{"nan", rejected.nan},
+                            {"no_return", rejected.no_return},
+                            {"range", rejected.range},
+                            {"outlier", rejected.outlier}};
+    j["local_origin"] = {local_origin.x(), local_origin.y(), 0.0};
+    j["resolution"] = res;
+    j["cells_known"] = known;
+    j["area_known_m2"] = static_cast<double>(known) * res * res;
+    j["elevation_min"] = zmin;
+    j["elevation_max"] = zmax;
+    j["passable_fraction"] = known ? static_cast<double>(passable) / known : 0.0;
+    j["octree_nodes"] = mapper.octree()->nodeCount();
+    // Additions to cli.md's keys.
+    j["points_inserted"] = inserted;
+    j["scans"] = inputs.scans();
+    j["noise_model"] = model_used;
+    j["grid"] = {{"origin", {geometry.origin.x(), geometry.origin.y()}},
+                 {"size", {geometry.width, geometry.height}}};
+    j["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    writeSummary(out, j, params);
+    std::cout << "travex map: " << known << " cells known (" << j["area_known_m2"].get<double>()
+              << " m²) from " << used << " of " << inputs.records() << " points; wrote "
+              << out.string() << "\n";
+    return 0;
+  }
+
+ private:
+  static Eigen::Affine3d parsePose(const std::string& text) {
+    const auto v = parseNumberList(text, 7, "--pose");
+    Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (std::abs(q.norm() - 1.0) > 1e-3)
+      throw InvalidConfig("--pose: quaternion qw,qx,qy,qz must have unit norm, has " +
+                          fmt(q.norm()));
+    Eigen::Affine3d T = Eigen::Affine3d::Identity();
+    T.linear() = q.normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    return T;
+  }
+
+  /// The grid over the inputs' shifted xy bounds (cropped to --bounds), cell edges at multiples
+  /// of the cell size so grid cells and octree voxels coincide.
+  GridGeometry gridGeometry(const Eigen::AlignedBox3d& points,
+                            const std::optional<Eigen::AlignedBox2d>& crop, double res) const {
+    Eigen::AlignedBox2d xy(points.min().head<2>(), points.max().head<2>());
+    if (crop) {
+      xy = xy.intersection(*crop);
+      if (xy.isEmpty())
+        throw InvalidConfig("--bounds: no input point lies inside " + *bounds_ +
+                            " (the inputs span x " + fmt(points.min().x()) + "…" +
+                            fmt(points.max().x()) + ", y " + fmt(points.min().y()) + "…" +
+                            fmt(points.max().y()) + " in the map frame)");
+    }
+    const double ix0 = std::floor(xy.min().x() / res), iy0 = std::floor(xy.min().y() / res);
+    const double ix1 = std::floor(xy.max().x() / res), iy1 = std::floor(xy.max().y() / res);
+    const double w = ix1 - ix0 + 1.0, h = iy1 - iy0 + 1.0;
+    if (w * h > max_cells_)
+      throw InvalidConfig("--max-cells: the grid would have " + fmt(w) + " x " + fmt(h) + " = " +
+                          fmt(w * h) + " cells, more than " + fmt(max_cells_) +
+                          "; use a larger --cell-size or --bounds");
+    GridGeometry g;
+    g.resolution = res;
+    g.origin = Position2(ix0 * res, iy0 * res);
+    g.width = static_cast<int>(w);
+    g.height = static_cast<int>(h);
+    return g;
+  }
+
+  /// OctoMap addresses ±32768 voxels around the origin; beyond, points would be dropped silently.
+  static void checkOctreeRange(const Eigen::AlignedBox3d& b, double res, const std::string& what,
+                               const std::string& remedy) {
+    const double extent = std::max(b.min().cwiseAbs().maxCoeff(), b.max().cwiseAbs().maxCoeff());
+    if (extent > kOctreeHalfVoxels * res)
+      throw InvalidConfig("--cell-size: " + what + fmt(extent) +
+                          " m from the map origin, beyond the octree's ±" +
+                          fmt(kOctreeHalfVoxels * res) + " m at " + fmt(res) +
+                          " m cells; use a larger --cell-size or " + remedy);
+  }
+
+  std::vector<std::string> inputs_;
+  std::optional<double> cell_size_;
+  std::optional<std::string> pose_, sensor_origin_, bounds_;
+  std::optional<double> max_range_;
+  double max_cells_ = 2e7;
+  std::string noise_model_ = "auto";
+  CommonOptions opts_;
+};
+
+}  // namespace
+}  // namespace travex::tools
+
+using travex::tools::MapCommand;
+TRAVEX_REGISTER_COMMAND(MapCommand)
