@@ -704,22 +704,31 @@ struct E57ScanStream::State {
   std::size_t read(std::size_t max_records, E57Records& out) {
     out.clear();
     const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(remaining, max_records));
-    if (k == 0) return 0;
-    for (std::size_t s = 0; s < streams.size(); ++s) {
-      const std::uint64_t need = std::uint64_t{codec->fields[s].bits} * k;
-      while (streams[s].availableBits() < need)
-        if (!readPacket())
-          fail("point data ends after " + std::to_string(codec->info.record_count - remaining) +
-               " of " + std::to_string(codec->info.record_count) +
-               " records: the file is truncated or corrupt");
+    // Decode in batches of kBatch records: the per-field columns and bit buffers stay a few
+    // packets large (cache-resident, no fresh pages) whatever the requested chunk size.
+    constexpr std::size_t kBatch = 4096;
+    out.xyz.reserve(k);
+    out.invalid.reserve(k);
+    for (std::size_t done = 0; done < k;) {
+      const std::size_t b = std::min(kBatch, k - done);
+      for (std::size_t s = 0; s < streams.size(); ++s) {
+        const std::uint64_t need = std::uint64_t{codec->fields[s].bits} * b;
+        while (streams[s].availableBits() < need)
+          if (!readPacket())
+            fail("point data ends after " + std::to_string(codec->info.record_count - remaining) +
+                 " of " + std::to_string(codec->info.record_count) +
+                 " records: the file is truncated or corrupt");
+      }
+      for (std::size_t s = 0; s < streams.size(); ++s) decode(s, b);
+      remaining -= b;
+      assemble(b, done, out);
+      done += b;
     }
-    for (std::size_t s = 0; s < streams.size(); ++s) decode(s, k);
-    remaining -= k;
-    assemble(k, out);
     return k;
   }
 
-  void assemble(std::size_t k, E57Records& out) const {
+  /// Appends the k decoded records in `columns` to `out`, which holds o records already.
+  void assemble(std::size_t k, std::size_t o, E57Records& out) const {
     const E57ScanInfo& info = codec->info;
     const std::vector<double>* col[17] = {};
     for (std::size_t s = 0; s < codec->fields.size(); ++s) {
@@ -727,30 +736,30 @@ struct E57ScanStream::State {
       if (col[r] == nullptr) col[r] = &columns[s];
     }
     auto c = [&](Role r) { return col[static_cast<std::size_t>(r)]; };
-    out.xyz.resize(k);
-    out.invalid.assign(k, 0);
+    out.xyz.resize(o + k);
+    out.invalid.resize(o + k, 0);
     if (!info.spherical) {
       const auto &x = *c(Role::kCartesianX), &y = *c(Role::kCartesianY), &z = *c(Role::kCartesianZ);
-      for (std::size_t i = 0; i < k; ++i) out.xyz[i] = Eigen::Vector3d(x[i], y[i], z[i]);
+      for (std::size_t i = 0; i < k; ++i) out.xyz[o + i] = Eigen::Vector3d(x[i], y[i], z[i]);
     } else {
       const auto &r = *c(Role::kRange), &az = *c(Role::kAzimuth), &el = *c(Role::kElevation);
       for (std::size_t i = 0; i < k; ++i) {
         const double ce = std::cos(el[i]);
-        out.xyz[i] =
+        out.xyz[o + i] =
             r[i] * Eigen::Vector3d(ce * std::cos(az[i]), ce * std::sin(az[i]), std::sin(el[i]));
       }
     }
     const auto* state = c(info.spherical ? Role::kSphericalInvalid : Role::kCartesianInvalid);
     for (std::size_t i = 0; i < k; ++i) {
       if (state != nullptr && (*state)[i] != 0.0)
-        out.invalid[i] = static_cast<std::uint8_t>(std::clamp((*state)[i], 1.0, 2.0));
-      else if (!out.xyz[i].allFinite())
-        out.invalid[i] = 3;
+        out.invalid[o + i] = static_cast<std::uint8_t>(std::clamp((*state)[i], 1.0, 2.0));
+      else if (!out.xyz[o + i].allFinite())
+        out.invalid[o + i] = 3;
     }
     if (info.has_color) {
-      out.colors.resize(k);
+      out.colors.resize(o + k);
       const std::vector<double>* rgb[3] = {c(Role::kRed), c(Role::kGreen), c(Role::kBlue)};
-      std::uint8_t* dst = &out.colors[0].r;
+      std::uint8_t* dst = &out.colors[o].r;
       static_assert(sizeof(Rgb8) == 3);
       for (int ch = 0; ch < 3; ++ch) {
         const Limits& l = codec->color_limits[ch];
@@ -762,28 +771,28 @@ struct E57ScanStream::State {
         }
       }
       if (const auto* ci = c(Role::kColorInvalid)) {
-        out.color_invalid.resize(k);
-        for (std::size_t i = 0; i < k; ++i) out.color_invalid[i] = (*ci)[i] != 0.0 ? 1 : 0;
+        out.color_invalid.resize(o + k);
+        for (std::size_t i = 0; i < k; ++i) out.color_invalid[o + i] = (*ci)[i] != 0.0 ? 1 : 0;
       }
     }
     if (info.has_intensity) {
       const auto& in = *c(Role::kIntensity);
-      out.intensities.resize(k);
+      out.intensities.resize(o + k);
       const auto& l = codec->intensity_limits;
       for (std::size_t i = 0; i < k; ++i)
-        out.intensities[i] =
+        out.intensities[o + i] =
             static_cast<float>(l ? (in[i] - l->minimum) / (l->maximum - l->minimum) : in[i]);
       if (const auto* ii = c(Role::kIntensityInvalid))
         for (std::size_t i = 0; i < k; ++i)
-          if ((*ii)[i] != 0.0) out.intensities[i] = std::numeric_limits<float>::quiet_NaN();
+          if ((*ii)[i] != 0.0) out.intensities[o + i] = std::numeric_limits<float>::quiet_NaN();
     }
     if (info.has_grid_index) {
       const auto &rows = *c(Role::kRow), &cols = *c(Role::kColumn);
-      out.rows.resize(k);
-      out.columns.resize(k);
+      out.rows.resize(o + k);
+      out.columns.resize(o + k);
       for (std::size_t i = 0; i < k; ++i) {
-        out.rows[i] = static_cast<std::int64_t>(rows[i]);
-        out.columns[i] = static_cast<std::int64_t>(cols[i]);
+        out.rows[o + i] = static_cast<std::int64_t>(rows[i]);
+        out.columns[o + i] = static_cast<std::int64_t>(cols[i]);
       }
     }
   }
@@ -826,33 +835,42 @@ std::optional<ColoredCloud> E57Reader::next(std::size_t max_points) {
     pending_.reset();
     return out;
   }
-  while (true) {
+  // Records are decoded kSub at a time into records_ (small and reused, so it stays in cache)
+  // and appended to the chunk until it is full or its scan ends: chunks never mix scans.
+  constexpr std::size_t kSub = 4096;
+  ColoredCloud main, colourless;
+  bool started = false;
+  while (main.size() < max_points && colourless.size() < max_points) {
     if (!stream_) {
-      if (scan_ >= file_.scans().size()) return std::nullopt;
+      if (started || scan_ >= file_.scans().size()) break;
       stream_ = std::make_unique<E57ScanStream>(file_.openScan(scan_));
     }
-    const std::size_t n = stream_->read(max_points, records_);
+    const std::size_t want = std::min(kSub, max_points - std::max(main.size(), colourless.size()));
+    const std::size_t n = stream_->read(want, records_);
     if (n == 0) {
       stream_.reset();
       ++scan_;
+      if (!main.empty() || !colourless.empty()) break;
+      started = false;
       continue;
     }
     records_read_ += n;
     const E57ScanInfo& info = stream_->info();
     const Pose3& T = info.T_file_scan;
-    auto start = [&](bool with_color) {
-      ColoredCloud c;
-      c.frame = "file";
-      c.scan_index = static_cast<int>(scan_);
-      c.T_frame_sensor = Eigen::Affine3d(T.matrix());
-      c.sensor_origin = T.translation();
-      c.stamp = info.acquisition_start.value_or(0.0);
-      c.reserve(n, with_color);
-      if (!records_.intensities.empty()) c.intensities.reserve(n);
-      return c;
-    };
-    ColoredCloud main = start(!records_.colors.empty());
-    ColoredCloud colourless = start(false);
+    if (!started) {
+      started = true;
+      for (ColoredCloud* c : {&main, &colourless}) {
+        c->frame = "file";
+        c->scan_index = static_cast<int>(scan_);
+        c->T_frame_sensor = Eigen::Affine3d(T.matrix());
+        c->sensor_origin = T.translation();
+        c->stamp = info.acquisition_start.value_or(0.0);
+      }
+      const std::size_t expect = static_cast<std::size_t>(
+          std::min<std::uint64_t>(max_points, stream_->recordsRemaining() + n));
+      main.reserve(expect, !records_.colors.empty());
+      if (!records_.intensities.empty()) main.intensities.reserve(expect);
+    }
     for (std::size_t i = 0; i < n; ++i) {
       if (records_.invalid[i] != 0) {
         ++rejected_.nan;
@@ -865,12 +883,13 @@ std::optional<ColoredCloud> E57Reader::next(std::size_t max_points) {
       if (!no_colour) dst.colors.push_back(records_.colors[i]);
       if (!records_.intensities.empty()) dst.intensities.push_back(records_.intensities[i]);
     }
-    if (!main.empty()) {
-      if (!colourless.empty()) pending_ = std::move(colourless);
-      return main;
-    }
-    if (!colourless.empty()) return colourless;
   }
+  if (!main.empty()) {
+    if (!colourless.empty()) pending_ = std::move(colourless);
+    return main;
+  }
+  if (!colourless.empty()) return colourless;
+  return std::nullopt;
 }
 
 }  // namespace travex::perception
