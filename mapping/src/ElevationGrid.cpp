@@ -325,6 +325,29 @@ int ElevationGrid::colorBin(int ix, int iy) const {
   return b >= 0 ? b : -1;
 }
 
+ElevationGridStats ElevationGrid::stats() const {
+  ElevationGridStats st;
+  const float* h = elevation_.data();
+  const float* pi = passability_.data();
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  std::size_t passable = 0;
+  for (int i = 0; i < geometry_.size(); ++i) {
+    if (!std::isfinite(h[i])) continue;
+    ++st.cells_known;
+    lo = std::min(lo, h[i]);
+    hi = std::max(hi, h[i]);
+    passable += pi[i] == 1.0f;
+  }
+  st.area_known_m2 =
+      static_cast<double>(st.cells_known) * geometry_.resolution * geometry_.resolution;
+  if (st.cells_known > 0) {
+    st.elevation_min = lo;
+    st.elevation_max = hi;
+    st.passable_fraction = static_cast<double>(passable) / static_cast<double>(st.cells_known);
+  }
+  return st;
+}
+
 ElevationGridLayers ElevationGrid::layers() const {
   ElevationGridLayers l;
   l.elevation = elevation_;

@@ -240,6 +240,23 @@ TEST(ElevationGrid, StepAndBoxPassability) {
   }
 }
 
+TEST(ElevationGrid, Stats) {
+  const auto g = geometry(10, 10);
+  ElevationGrid grid(g, {});
+  EXPECT_EQ(grid.stats().cells_known, 0u);
+  EXPECT_EQ(grid.stats().passable_fraction, 0.0);
+  for (int ix = 0; ix < 4; ++ix)
+    grid.addPoint(cellPoint(g, ix, 0, ix == 3 ? 1.0 : -0.5), 1e-4f, nullptr, 0.0);
+  grid.endCloud();
+  grid.updatePassability(0.25);
+  const auto st = grid.stats();
+  EXPECT_EQ(st.cells_known, 4u);
+  EXPECT_NEAR(st.area_known_m2, 4 * kD * kD, 1e-12);
+  EXPECT_FLOAT_EQ(st.elevation_min, -0.5);
+  EXPECT_FLOAT_EQ(st.elevation_max, 1.0);
+  EXPECT_DOUBLE_EQ(st.passable_fraction, 0.5);  // cells 2 and 3 border the 1.5 m step
+}
+
 TEST(ElevationGrid, RoughnessUsesKnownNeighboursOnly) {
   const auto g = geometry(5, 5);
   ElevationGrid grid(g, {});

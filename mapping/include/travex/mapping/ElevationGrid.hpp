@@ -47,6 +47,15 @@ struct ElevationGridLayers {
   Layer unobservable;  ///< 1 = retired unknown cell; may be empty
 };
 
+/// Summary figures of a grid (cli.md's `travex map` summary.json keys).
+struct ElevationGridStats {
+  std::size_t cells_known = 0;     ///< known cells (measured or assumed)
+  double area_known_m2 = 0.0;      ///< [m²] cells_known · d²
+  double elevation_min = 0.0;      ///< [m] over known cells (0 when none)
+  double elevation_max = 0.0;      ///< [m] over known cells (0 when none)
+  double passable_fraction = 0.0;  ///< passable / known cells, as of the last updatePassability
+};
+
 /// The 2.5D colour-elevation grid over a fixed GridGeometry. Value type (copyable, movable).
 ///
 /// Invariants: a cell is known iff its elevation is finite; unknown cells have NaN elevation,
@@ -135,6 +144,9 @@ class ElevationGrid {
   [[nodiscard]] Layer colorCountLayer() const;
   /// The cell's colour prototype bin, or -1 without colour (valid after updateDescriptors).
   [[nodiscard]] int colorBin(int ix, int iy) const;
+
+  /// Known cells, known area, elevation range and passable fraction.
+  [[nodiscard]] ElevationGridStats stats() const;
 
   /// Copies every layer out.
   [[nodiscard]] ElevationGridLayers layers() const;
