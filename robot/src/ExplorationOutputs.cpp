@@ -1,9 +1,13 @@
 #include "travex/robot/ExplorationOutputs.hpp"
 
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "travex/core/AtomicFile.hpp"
-#include "travex/mapping/ColorQuantizer.hpp"
+#include "travex/mapping/GridIO.hpp"
+#include "travex/mapping/Render.hpp"
 #include "travex/robot/Figures.hpp"
 
 namespace travex::robot {
@@ -24,31 +28,6 @@ NavigationModel navigationModel(Explorer& explorer) {
 
 namespace {
 
-/// Dominant descriptor colour: the prototype colour of the largest bin (paper Figure 5A/7A).
-cv::Mat dominantColor(const mapping::ElevationGrid& grid) {
-  const GridGeometry& g = grid.geometry();
-  IntLayer bin = IntLayer::Constant(g.width, g.height, -1);
-  for (int iy = 0; iy < g.height; ++iy)
-    for (int ix = 0; ix < g.width; ++ix) {
-      float best = 0.f;
-      for (int k = 0; k < mapping::kDescriptorBins; ++k) {
-        const float v = grid.descriptor(k)(ix, iy);
-        if (std::isfinite(v) && v > best) {
-          best = v;
-          bin(ix, iy) = k;
-        }
-      }
-    }
-  cv::Mat img(g.height, g.width, CV_8UC3, cv::Scalar(128, 128, 128));
-  for (int iy = 0; iy < g.height; ++iy)
-    for (int ix = 0; ix < g.width; ++ix)
-      if (bin(ix, iy) >= 0) {
-        const Rgb8 c = mapping::ColorQuantizer::prototypeColor(bin(ix, iy));
-        img.at<cv::Vec3b>(g.height - 1 - iy, ix) = cv::Vec3b(c.b, c.g, c.r);
-      }
-  return img;
-}
-
 }  // namespace
 
 void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
@@ -64,18 +43,40 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   nav.save(out / "model");
   models.save(out / "model" / "cost_model");
 
-  // map/: renderings of the final map.
+  // map/: the final map laid out as `travex map` writes it (octree, grid/, renderings).
+  const fs::path map_dir = out / "map";
+  explorer.octree().write(map_dir / "octomap.ot");
+  std::vector<std::pair<std::string, const Layer*>> extra{
+      {"information_gain", &explorer.spatialGoals().informationGain()}};
+  mapping::saveGrid(grid, map_dir / "grid", Eigen::Vector3d::Zero(), "map", extra);
+  mapping::writeGridPngs(grid, map_dir, explorer.parameters().get("obstacle_roughness"), s);
+  {
+    // map/summary.json with the map keys of `travex map`'s summary.
+    std::size_t known = 0, passable = 0;
+    float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
+    for (int i = 0; i < grid.elevation().size(); ++i) {
+      const float z = grid.elevation().data()[i];
+      if (!std::isfinite(z)) continue;
+      ++known;
+      zmin = std::min(zmin, z);
+      zmax = std::max(zmax, z);
+      if (grid.passability().data()[i] >= 0.5f) ++passable;
+    }
+    nlohmann::json j{{"resolution", g.resolution},
+                     {"local_origin", {0.0, 0.0, 0.0}},
+                     {"cells_known", known},
+                     {"area_known_m2", static_cast<double>(known) * g.resolution * g.resolution},
+                     {"elevation_min", known ? zmin : 0.f},
+                     {"elevation_max", known ? zmax : 0.f},
+                     {"passable_fraction", known ? static_cast<double>(passable) / known : 0.0},
+                     {"octree_nodes", explorer.octree().nodeCount()}};
+    writeTextAtomically(map_dir / "summary.json", j.dump(2) + "\n");
+  }
   const cv::Mat color = fig::rgb(grid.colorR(), grid.colorG(), grid.colorB());
-  fig::writePng(out / "map" / "color.png", fig::upscale(color, s));
-  fig::writePng(out / "map" / "elevation.png", fig::upscale(fig::colorize(grid.elevation()), s));
-  fig::writePng(out / "map" / "roughness.png",
-                fig::upscale(fig::colorize(grid.roughness(), 0.f, 0.3f), s));
-  fig::writePng(out / "map" / "passability.png",
-                fig::upscale(fig::colorize(grid.passability(), 0.f, 1.f, 0 /*AUTUMN*/), s));
 
   // figures/: the paper's Figure 5/7 panels.
   const fs::path f = out / "figures";
-  const cv::Mat dominant = dominantColor(grid);
+  const cv::Mat dominant = mapping::renderDominantDescriptor(grid);
   fig::writePng(f / "dominant_color.png", fig::upscale(dominant, s));
   const planning::CostMap& cm = explorer.costMap();
   if (cm.geometry().width == g.width && cm.geometry().height == g.height) {

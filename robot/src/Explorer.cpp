@@ -102,6 +102,7 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
       controller_(sim_, Controller::Options::fromParameters(params)),
       grid_(geometry_, mapping::ElevationGridOptions::fromParameters(params)),
 
+      octree_(params.get("cell_size")),
       spatial_(mapping::SpatialGoalOptions::fromParameters(params)),
       models_(gaitNames(*world_), geometry_,
               learning::GaitCostModelOptions::fromParameters(params)),
@@ -162,6 +163,9 @@ void Explorer::mapFrame() {
   if (cloud.empty()) return;
   const auto variances = simulatedHeightVariances(cloud, world_->sensor());
   grid_.addCloud(cloud, variances);
+  // The colour octree is the 3-D record of the map (written as map/octomap.ot); it is fed at
+  // octree_rate with discretized ray insertion, the grid at the sensor rate.
+  if (octree_tick_.due(sim_.now())) octree_.insertCloud(cloud, world_->sensor().range, true);
 }
 
 void Explorer::measureCost() {

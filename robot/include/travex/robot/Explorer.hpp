@@ -16,6 +16,7 @@
 #include "travex/core/Random.hpp"
 #include "travex/learning/CostMeasurement.hpp"
 #include "travex/learning/CostModelSet.hpp"
+#include "travex/mapping/ColorOctree.hpp"
 #include "travex/mapping/ElevationGrid.hpp"
 #include "travex/mapping/SpatialGoals.hpp"
 #include "travex/planning/CostMap.hpp"
@@ -95,6 +96,7 @@ class Explorer {
   [[nodiscard]] const ExplorerOptions& options() const { return options_; }
   [[nodiscard]] const mapping::ElevationGrid& grid() const { return grid_; }
 
+  [[nodiscard]] const mapping::ColorOctree& octree() const { return octree_; }
   [[nodiscard]] const mapping::SpatialGoals& spatialGoals() const { return spatial_; }
   [[nodiscard]] const learning::CostModelSet& models() const { return models_; }
   [[nodiscard]] learning::CostModelSet& models() { return models_; }
@@ -157,6 +159,7 @@ class Explorer {
   Controller controller_;
   mapping::ElevationGrid grid_;
 
+  mapping::ColorOctree octree_;
   mapping::SpatialGoals spatial_;
   learning::CostModelSet models_;
   learning::CostMeasurement measurement_;

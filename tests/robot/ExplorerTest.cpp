@@ -1,0 +1,127 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "TestWorlds.hpp"
+#include "travex/robot/Explorer.hpp"
+
+namespace travex::robot {
+namespace {
+
+Parameters paramsFor(const World& w) {
+  Parameters p(w.profile());
+  for (const auto& [name, value] : w.impliedParameters()) p.set(name, value, "world");
+  p.applyYaml(w.parameters(), "world parameters");
+  return p;
+}
+
+std::shared_ptr<const World> tiny() {
+  const std::string dir = test::worldDir("tiny");
+  if (!std::filesystem::exists(dir + "/world.yaml")) return nullptr;
+  return std::make_shared<const World>(World::load(dir));
+}
+
+/// Median of a layer over the cells of one terrain id of the world.
+double medianOver(const Layer& cost, const World& w, int terrain_id) {
+  std::vector<double> v;
+  const auto& ids = w.terrainIds();
+  for (int iy = 0; iy < cost.cols(); ++iy)
+    for (int ix = 0; ix < cost.rows(); ++ix)
+      if (ids(ix, iy) == terrain_id && std::isfinite(cost(ix, iy))) v.push_back(cost(ix, iy));
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+TEST(Explorer, TinyExplorationEndsWithNoGoalsAndLearnsTurfIsCostly) {
+  const auto w = tiny();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = paramsFor(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  const ExplorationResult r = e.run();
+  EXPECT_TRUE(r.finished) << r.reason;
+  EXPECT_EQ(r.reason, "no goals left");
+  EXPECT_TRUE(e.spatialGoalCells().empty());
+  EXPECT_EQ(e.costGoalCount(), 0u);
+  EXPECT_GT(r.explored_area_m2, 0.5 * 2.0 * 1.5);
+  // The learned fast-gait planning cost on turf (id 1) is at least 5× its cost on pavement (id 0).
+  auto& models = e.models();
+  const Layer fast = models.model(0).planningCost();
+  const double pavement = medianOver(fast, *w, 0), turf = medianOver(fast, *w, 1);
+  ASSERT_TRUE(std::isfinite(pavement) && std::isfinite(turf));
+  EXPECT_GE(turf, 5.0 * pavement) << "pavement " << pavement << " turf " << turf;
+}
+
+TEST(Explorer, GoalChangeTriggersReplanning) {
+  const auto w = tiny();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = paramsFor(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 3);
+  while (e.result().replans == 0 && e.step()) {
+  }
+  ASSERT_GT(e.result().replans, 0);
+  // Without a change the plan stands; a changed goal set replans within the 1 Hz period.
+  const Seconds t0 = e.now();
+  while (e.now() < t0 + 0.5 && e.step()) {
+  }
+  const int before = e.result().replans;
+  e.markGoalsChanged();
+  while (e.now() < t0 + 2.0 && e.step()) {
+  }
+  EXPECT_GT(e.result().replans, before);
+}
+
+TEST(Explorer, ReachingACostGoalEnforcesItsGait) {
+  const auto w = tiny();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = paramsFor(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  std::optional<GaitId> pursued;
+  bool checked = false;
+  while (e.step()) {
+    if (e.controller().samplingActive()) {
+      ASSERT_TRUE(pursued.has_value());
+      ASSERT_TRUE(e.controller().enforcedGait().has_value());
+      EXPECT_EQ(*e.controller().enforcedGait(), *pursued);
+      EXPECT_EQ(e.simulator().gait(), *pursued);
+      checked = true;
+      break;
+    }
+    if (e.currentGoal()) pursued = e.currentGoalGait();
+  }
+  EXPECT_TRUE(checked) << "the exploration never reached a cost goal";
+}
+
+TEST(Explorer, UnreachableUserGoalIsDroppedAndReported) {
+  const auto w = tiny();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = paramsFor(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  // A goal in the image corner: no valid robot position (the footprint leaves the images).
+  e.addUserGoal({CellIndex(0, 0)});
+  while (e.result().dropped_sites == 0 && e.now() < 120.0 && e.step()) {
+  }
+  EXPECT_GT(e.result().dropped_sites, 0);
+  ASSERT_FALSE(e.result().drop_reasons.empty());
+  EXPECT_NE(e.result().drop_reasons.front().find("unreachable"), std::string::npos)
+      << e.result().drop_reasons.front();
+}
+
+TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
+  // Every terrain stops both gaits: the robot can turn but never walk.
+  WorldSpec s = test::exampleSpec();
+  s.terrains = {{0, "glue", {0.0, 0.0}}};
+  const auto w =
+      test::share(test::makeWorld(s, 60, 60, 0.05, [](const Position2&) { return 0.0; }));
+  Parameters p = paramsFor(*w);
+  p.set("no_progress_timeout", 120.0);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  const ExplorationResult r = e.run();
+  EXPECT_FALSE(r.finished);
+  EXPECT_NE(r.reason.find("no progress"), std::string::npos) << r.reason;
+  EXPECT_LT(r.exploration_time, 400.0);
+}
+
+}  // namespace
+}  // namespace travex::robot
