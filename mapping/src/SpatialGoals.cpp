@@ -55,7 +55,9 @@ using v8i = std::int32_t __attribute__((vector_size(32)));
 __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
     const float* hg, const float* blk, const std::int32_t* offset, const float* inv_dist,
     const float* target_inv, const std::int32_t* depth, const std::uint8_t* branch,
-    std::int32_t n_nodes, const float* zo_in, const float* h0_in, float* stack, float* out) {
+    const std::int32_t* skip_end, const std::int32_t* box, const std::int32_t* sat, int sat_pitch,
+    int x0, int y0, int lane_span, std::int32_t n_nodes, const float* zo_in, const float* h0_in,
+    float* stack, float* out) {
   v8f zo0, zo1, h00, h01;
   std::memcpy(&zo0, zo_in, sizeof zo0);
   std::memcpy(&zo1, zo_in + 8, sizeof zo1);
@@ -73,6 +75,20 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
   v8f acc0 = zero, acc1 = zero;
   std::int32_t prev = 0;
   for (std::int32_t k = 0; k < n_nodes; ++k) {
+    if (const std::int32_t e = skip_end[k]) {
+      // A subtree whose cells (for every lane) hold no counting cell adds nothing: skip it. The
+      // next node's parent is a branch node, so its state is on the stack.
+      const std::int32_t* b = box + 4 * static_cast<std::ptrdiff_t>(k);
+      const std::ptrdiff_t xa = x0 + b[0], xb = x0 + lane_span + b[1] + 1;
+      const std::ptrdiff_t ya = y0 + b[2], yb = y0 + b[3] + 1;
+      const std::int32_t count = sat[yb * sat_pitch + xb] - sat[ya * sat_pitch + xb] -
+                                 sat[yb * sat_pitch + xa] + sat[ya * sat_pitch + xa];
+      if (count == 0) {
+        k = e - 1;
+        prev = -2;  // force a restore at the next node
+        continue;
+      }
+    }
     const std::int32_t d = depth[k];
     if (d != prev + 1) {  // a later child of a branch node: restore the parent's state
       const float* s = stack + 32 * (d - 1);
@@ -268,6 +284,44 @@ void SpatialGoals::prepareRays(double radius_cells, double resolution) {
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
       todo.emplace_back(*it, d + 1);
   }
+  // Subtree extents in pre-order: parents by depth, then boxes and ends bottom-up.
+  const auto n_nodes = static_cast<std::int32_t>(rays_.dx.size());
+  std::vector<std::int32_t> parent(static_cast<std::size_t>(n_nodes), -1);
+  std::vector<std::int32_t> last_at_depth(static_cast<std::size_t>(rays_.max_depth) + 2, -1);
+  for (std::int32_t k = 0; k < n_nodes; ++k) {
+    const auto d = static_cast<std::size_t>(rays_.depth[static_cast<std::size_t>(k)]);
+    parent[static_cast<std::size_t>(k)] = last_at_depth[d - 1];
+    last_at_depth[d] = k;
+  }
+  std::vector<std::int32_t> end(static_cast<std::size_t>(n_nodes));
+  rays_.box.resize(4 * static_cast<std::size_t>(n_nodes));
+  for (std::int32_t k = 0; k < n_nodes; ++k) {
+    auto* b = &rays_.box[4 * static_cast<std::size_t>(k)];
+    b[0] = b[1] = rays_.dx[static_cast<std::size_t>(k)];
+    b[2] = b[3] = rays_.dy[static_cast<std::size_t>(k)];
+    end[static_cast<std::size_t>(k)] = k + 1;
+  }
+  for (std::int32_t k = n_nodes - 1; k >= 0; --k) {
+    const std::int32_t p = parent[static_cast<std::size_t>(k)];
+    if (p < 0) continue;
+    auto* b = &rays_.box[4 * static_cast<std::size_t>(k)];
+    auto* pb = &rays_.box[4 * static_cast<std::size_t>(p)];
+    pb[0] = std::min(pb[0], b[0]);
+    pb[1] = std::max(pb[1], b[1]);
+    pb[2] = std::min(pb[2], b[2]);
+    pb[3] = std::max(pb[3], b[3]);
+    end[static_cast<std::size_t>(p)] =
+        std::max(end[static_cast<std::size_t>(p)], end[static_cast<std::size_t>(k)]);
+  }
+  // Test subtrees that start a sibling branch (or hang off the root) and are worth skipping.
+  constexpr std::int32_t kMinSkip = 16;
+  rays_.skip_end.assign(static_cast<std::size_t>(n_nodes), 0);
+  for (std::int32_t k = 0; k < n_nodes; ++k) {
+    const std::int32_t p = parent[static_cast<std::size_t>(k)];
+    const bool sibling_start = p < 0 || rays_.branch[static_cast<std::size_t>(p)];
+    if (sibling_start && end[static_cast<std::size_t>(k)] - k >= kMinSkip)
+      rays_.skip_end[static_cast<std::size_t>(k)] = end[static_cast<std::size_t>(k)];
+  }
 }
 
 std::size_t SpatialGoals::paddedIndex(int X, int Y) const {
@@ -303,6 +357,21 @@ void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_ga
         pad_hg_[p] = cg[i];
       }
     }
+  // Summed-area table of counting cells, in padded (fine) coordinates.
+  const int sat_pitch = padded_width + 1;
+  counting_sat_.assign(static_cast<std::size_t>(sat_pitch) * (padded_height_ + 1), 0);
+  for (int Y = 0; Y < padded_height_; ++Y) {
+    std::int32_t row = 0;
+    const int iy = Y - pad_;
+    for (int X = 0; X < padded_width; ++X) {
+      const int ix = X - pad_;
+      if (iy >= 0 && iy < g.height && ix >= 0 && ix < g.width &&
+          !std::isfinite(h[iy * g.width + ix]) && cg[iy * g.width + ix] > 0.0f)
+        ++row;
+      counting_sat_[static_cast<std::size_t>(Y + 1) * sat_pitch + X + 1] =
+          counting_sat_[static_cast<std::size_t>(Y) * sat_pitch + X + 1] + row;
+    }
+  }
   // The trie is cached for one (radius, resolution); its offsets follow the padded layout.
   if (rays_.radius_cells != radius_cells || rays_.resolution != g.resolution) {
     prepareRays(radius_cells, g.resolution);
@@ -390,7 +459,9 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
       const std::size_t base = paddedIndex(bx * s + pad_, y0 + pad_);
       viewshedLanes(pad_hg_.data() + base, pad_blk_.data() + base, rays_.offset.data(),
                     rays_.inv_dist.data(), rays_.target_inv.data(), rays_.depth.data(),
-                    rays_.branch.data(), n_nodes, zo, h0, stack_.data(), acc);
+                    rays_.branch.data(), rays_.skip_end.data(), rays_.box.data(),
+                    counting_sat_.data(), g.width + 2 * pad_ + 1, bx * s + pad_, y0 + pad_,
+                    (kLanes - 1) * s, n_nodes, zo, h0, stack_.data(), acc);
       for (int l = 0; l < kLanes && bx + l < bw; ++l) {
         if (!row_active[static_cast<std::size_t>(bx + l)]) continue;
         const int x0 = (bx + l) * s;

@@ -50,8 +50,9 @@ struct SpatialGoalOptions {
 /// disc cell is evaluated on the one ray that passes through it closest to its centre direction
 /// (so every cell is counted once). The rays are merged into a trie, so their shared first cells
 /// are marched once, and sixteen neighbouring sensing cells are marched at once (SIMD, AVX2 when
-/// the CPU has it). Complexity per identify: O(active candidates · ~1.3·π·R²) with R the sensor
-/// range in cells; only candidates within r_sensor of a counting cell are active.
+/// the CPU has it); subtrees whose cells hold no counting cell are skipped. Complexity per
+/// identify: O(active candidates · ~1.3·π·R²) with R the sensor range in cells; only candidates
+/// within r_sensor of a counting cell are active.
 class SpatialGoals {
  public:
   explicit SpatialGoals(const SpatialGoalOptions& options = {});
@@ -129,6 +130,9 @@ class SpatialGoals {
     std::vector<float> inv_dist;       ///< 1 / horizontal distance of the node's cell [1/m]
     std::vector<float> owner;          ///< 1 when the cell is evaluated at this node
     std::vector<std::uint8_t> branch;  ///< 1 when the node has more than one child
+    /// Where a large sibling subtree may be skipped: the pre-order index after the subtree (0 =
+    /// never tested) and the subtree's cell bounding box (dx_min, dx_max, dy_min, dy_max).
+    std::vector<std::int32_t> skip_end, box;
     std::vector<float> target_inv;     ///< inv_dist where the node owns its cell, NaN elsewhere
     std::vector<std::int32_t> offset;  ///< index offset in the padded layout `layout`
     std::int32_t max_depth = 0;
@@ -150,6 +154,8 @@ class SpatialGoals {
   // Padded copies of the grid: pad_hg_ holds the elevation of known cells and I_cell of unknown
   // ones (0 outside the grid); pad_blk_ holds h − kσ_h of known cells and NaN elsewhere.
   std::vector<float> pad_hg_, pad_blk_, stack_;
+  /// Summed-area table of the counting cells over the padded grid ((W+2·pad+1) × (H+2·pad+1)).
+  std::vector<std::int32_t> counting_sat_;
   int pad_ = 0, pitch_ = 0, padded_height_ = 0, stride_ = 1;
 };
 
