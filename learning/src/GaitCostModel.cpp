@@ -324,7 +324,13 @@ void GaitCostModel::refreshPredictions() {
     P.col(i) = classes_[static_cast<std::size_t>(i)].terrain.prototype;
   Eigen::VectorXd mean, variance;
   if (learned_) {
-    gp_.predict(P, mean, &variance);
+    // The prototypes are the GP's registered query points: between IGNG rounds their predictions
+    // follow appends and target changes in O(n k) instead of O(n² k).
+    if (query_classes_version_ != classes_version_) {
+      gp_.setQueryPoints(P);
+      query_classes_version_ = classes_version_;
+    }
+    gp_.predictQueries(mean, variance);
   } else {
     mean = Eigen::VectorXd::Constant(k, options_.gp.prior_mean);
     variance = Eigen::VectorXd::Constant(k, options_.gp.output_variance);

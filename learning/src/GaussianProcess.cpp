@@ -65,6 +65,7 @@ GaussianProcess::GaussianProcess(int dimension, Options options)
   if (!std::isfinite(options.prior_mean))
     throw InvalidConfig("GaussianProcess: prior mean must be finite");
   X_.resize(dimension_, 0);
+  Q_.resize(dimension_, 0);
 }
 
 int GaussianProcess::indexOf(Key key) const {
@@ -97,6 +98,9 @@ void GaussianProcess::reserve(int capacity) {
   Eigen::VectorXd z(capacity);
   z.head(z_valid_) = z_.head(z_valid_);
   z_.swap(z);
+  Eigen::MatrixXd V(capacity, Q_.cols());
+  V.topRows(v_valid_) = V_.topRows(v_valid_);
+  V_.swap(V);
   Eigen::MatrixXd L(capacity, capacity);
   L.topLeftCorner(n_, n_).triangularView<Eigen::Lower>() =
       L_.topLeftCorner(n_, n_).triangularView<Eigen::Lower>();
@@ -166,6 +170,15 @@ void GaussianProcess::add(Key key, const Eigen::Ref<const Eigen::VectorXd>& x, d
     z_(n) = (y - options_.prior_mean - l.dot(z_.head(n))) / lambda;
     z_valid_ = n + 1;
   }
+  if (v_valid_ == n && Q_.cols() > 0) {
+    // New row of V = L⁻¹K*: (k(x, Q) − lᵀ V) / λ.
+    const double scale = -0.5 / (options_.length_scale * options_.length_scale);
+    const Eigen::RowVectorXd kq =
+        ((Q_.colwise() - x).colwise().squaredNorm().array() * scale).exp() *
+        options_.output_variance;
+    V_.row(n) = (kq - l.transpose() * V_.topRows(n)) / lambda;
+    v_valid_ = n + 1;
+  }
   n_ = n + 1;
   recountJitter();
 }
@@ -186,8 +199,7 @@ void GaussianProcess::setNoiseVariance(Key key, double noise_variance) {
   const double delta = noise_variance - noise_(i);
   if (delta == 0.0) return;
   noise_(i) = noise_variance;
-  z_valid_ = std::min(z_valid_, i);
-  alpha_valid_ = false;
+  invalidateFrom(i);
   if (!factor_ok_) {
     factorise();
     return;
@@ -236,8 +248,7 @@ void GaussianProcess::remove(Key key) {
   index_.erase(key);
   for (int c = i; c < n - 1; ++c) index_[keys_[static_cast<std::size_t>(c)]] = c;
   n_ = n - 1;
-  z_valid_ = std::min(z_valid_, i);
-  alpha_valid_ = false;
+  invalidateFrom(i);
   if (!ok) {
     ++status_.fallbacks;
     factorise();
@@ -250,8 +261,7 @@ void GaussianProcess::clear() {
   keys_.clear();
   index_.clear();
   factor_ok_ = true;
-  z_valid_ = 0;
-  alpha_valid_ = false;
+  invalidateFrom(0);
   status_.ok = true;
   recountJitter();
 }
@@ -291,8 +301,7 @@ void GaussianProcess::refactorise() { factorise(); }
 
 void GaussianProcess::factorise() {
   ++status_.refactorisations;
-  z_valid_ = 0;
-  alpha_valid_ = false;
+  invalidateFrom(0);
   const int n = n_;
   jitter_.head(n).setZero();
   if (n == 0) {
@@ -369,6 +378,57 @@ void GaussianProcess::ensureAlpha() const {
   alpha_ = z_.head(n_);
   L_.topLeftCorner(n_, n_).triangularView<Eigen::Lower>().adjoint().solveInPlace(alpha_);
   alpha_valid_ = true;
+}
+
+void GaussianProcess::invalidateFrom(int row) {
+  z_valid_ = std::min(z_valid_, row);
+  v_valid_ = std::min(v_valid_, row);
+  alpha_valid_ = false;
+}
+
+void GaussianProcess::setQueryPoints(const Eigen::Ref<const Eigen::MatrixXd>& Q) {
+  if (Q.rows() != dimension_)
+    throw InvalidInput("GaussianProcess: query points have " + std::to_string(Q.rows()) +
+                       " values, expected " + std::to_string(dimension_));
+  if (!Q.allFinite()) throw InvalidInput("GaussianProcess: query points are not finite");
+  Q_ = Q;
+  V_.resize(capacity_, Q_.cols());
+  v_valid_ = 0;
+}
+
+void GaussianProcess::ensureQueries() const {
+  const int n = n_;
+  const int k = v_valid_;
+  if (k >= n) return;
+  const int rows = n - k;
+  auto tail = V_.middleRows(k, rows);
+  const double scale = -0.5 / (options_.length_scale * options_.length_scale);
+  for (Eigen::Index j = 0; j < Q_.cols(); ++j)
+    tail.col(j) = ((X_.middleCols(k, rows).colwise() - Q_.col(j))
+                       .colwise()
+                       .squaredNorm()
+                       .transpose()
+                       .array() *
+                   scale)
+                      .exp() *
+                  options_.output_variance;
+  if (k > 0) tail.noalias() -= L_.block(k, 0, rows, k) * V_.topRows(k);
+  L_.block(k, k, rows, rows).triangularView<Eigen::Lower>().solveInPlace(tail);
+  v_valid_ = n;
+}
+
+void GaussianProcess::predictQueries(Eigen::VectorXd& mean, Eigen::VectorXd& variance) const {
+  const Eigen::Index m = Q_.cols();
+  if (n_ == 0 || !factor_ok_) {
+    mean = Eigen::VectorXd::Constant(m, options_.prior_mean);
+    variance = Eigen::VectorXd::Constant(m, options_.output_variance);
+    return;
+  }
+  ensureSolved();
+  ensureQueries();
+  mean = (V_.topRows(n_).transpose() * z_.head(n_)).array() + options_.prior_mean;
+  variance = (options_.output_variance - V_.topRows(n_).colwise().squaredNorm().transpose().array())
+                 .max(0.0);
 }
 
 Prediction GaussianProcess::predict(const Eigen::Ref<const Eigen::VectorXd>& x) const {

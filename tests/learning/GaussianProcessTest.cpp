@@ -219,3 +219,39 @@ TEST(GaussianProcess, BadInputThrowsAndKeepsTheModelUsable) {
   EXPECT_DOUBLE_EQ(before.mean, after.mean);
   EXPECT_DOUBLE_EQ(before.variance, after.variance);
 }
+
+TEST(GaussianProcess, QueryPointCacheFollowsEveryUpdate) {
+  const int dim = 9;
+  GaussianProcess gp(dim, paperOptions());
+  travex::Rng rng = travex::makeRng(21, "gp");
+  Eigen::MatrixXd Q(dim, 6);
+  for (int j = 0; j < 6; ++j) Q.col(j) = randomPoint(rng, dim);
+  gp.setQueryPoints(Q);
+  auto check = [&](const char* what) {
+    SCOPED_TRACE(what);
+    Eigen::VectorXd m1, v1, m2, v2;
+    gp.predictQueries(m1, v1);
+    gp.predict(Q, m2, &v2);
+    EXPECT_LT((m1 - m2).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((v1 - v2).cwiseAbs().maxCoeff(), 1e-10);
+  };
+  check("empty");
+  for (int i = 0; i < 50; ++i) gp.add(i, randomPoint(rng, dim), 1.0 + 5.0 * travex::uniform01(rng));
+  check("appends");
+  gp.setTarget(3, 9.0);
+  check("target");
+  gp.setNoiseVariance(10, 0.05);
+  check("noise");
+  gp.remove(20);
+  check("remove middle");
+  gp.remove(49);
+  gp.add(100, randomPoint(rng, dim), 2.0);
+  check("remove last, append");
+  gp.refactorise();
+  gp.add(101, randomPoint(rng, dim), 3.0);
+  check("refactorise, append");
+  Q.col(0) = randomPoint(rng, dim);
+  gp.setQueryPoints(Q);
+  check("new query points");
+  EXPECT_THROW(gp.setQueryPoints(Eigen::MatrixXd::Zero(3, 2)), InvalidInput);
+}

@@ -222,6 +222,7 @@ class GaitCostModel {
   Layer planning_cost_;
   std::size_t gp_version_ = 0, classes_version_ = 0;
   std::size_t predicted_gp_version_ = ~std::size_t{0}, predicted_classes_version_ = ~std::size_t{0};
+  std::size_t query_classes_version_ = ~std::size_t{0};
   bool planning_dirty_ = true;
   std::size_t stored_ = 0, rejected_ = 0;
 

@@ -123,6 +123,16 @@ class GaussianProcess {
   void predict(const Eigen::Ref<const Eigen::MatrixXd>& Xs, Eigen::VectorXd& mean,
                Eigen::VectorXd* variance) const;
 
+  /// Registers query points (dimension × m), e.g. the class prototypes, whose predictions are kept
+  /// up to date incrementally: V = L⁻¹K* is, like z, unchanged in its first rows by an append (one
+  /// new row, O(n m)) or a target change, so predictQueries() costs O(n m) after those instead of
+  /// O(n² m). Other updates invalidate V from the changed row on.
+  /// @throws InvalidInput for a wrong number of rows or non-finite values.
+  void setQueryPoints(const Eigen::Ref<const Eigen::MatrixXd>& Q);
+  [[nodiscard]] const Eigen::MatrixXd& queryPoints() const { return Q_; }
+  /// Predictions at the registered query points (latent variances); equal to predict(Q, …).
+  void predictQueries(Eigen::VectorXd& mean, Eigen::VectorXd& variance) const;
+
   /// Kernel of Eq. 21.
   [[nodiscard]] double kernel(const Eigen::Ref<const Eigen::VectorXd>& a,
                               const Eigen::Ref<const Eigen::VectorXd>& b) const;
@@ -142,9 +152,11 @@ class GaussianProcess {
   /// Kernel column k(X_i, x) for i < n_, into out (size n_).
   void kernelColumn(const Eigen::Ref<const Eigen::VectorXd>& x,
                     Eigen::Ref<Eigen::VectorXd> out) const;
-  void factorise();           ///< full Cholesky with jitter escalation
-  void ensureSolved() const;  ///< completes z_ (forward solve from z_valid_)
-  void ensureAlpha() const;   ///< α = L⁻ᵀ z
+  void factorise();              ///< full Cholesky with jitter escalation
+  void ensureSolved() const;     ///< completes z_ (forward solve from z_valid_)
+  void ensureAlpha() const;      ///< α = L⁻ᵀ z
+  void ensureQueries() const;    ///< completes V_ (forward solve from v_valid_)
+  void invalidateFrom(int row);  ///< z_ and V_ rows from `row` on are stale
   void recountJitter();
 
   int dimension_;
@@ -161,6 +173,9 @@ class GaussianProcess {
   bool factor_ok_ = true;
   mutable Eigen::VectorXd z_;  ///< L⁻¹(y − m), valid for the first z_valid_ entries
   mutable int z_valid_ = 0;
+  Eigen::MatrixXd Q_;          ///< dimension × m registered query points
+  mutable Eigen::MatrixXd V_;  ///< capacity × m, L⁻¹ K(X, Q), valid for the first v_valid_ rows
+  mutable int v_valid_ = 0;
   mutable Eigen::VectorXd alpha_;
   mutable bool alpha_valid_ = false;
   Status status_;
