@@ -34,7 +34,10 @@ Controller::Options Controller::Options::fromParameters(const Parameters& p) {
   o.v_max = p.get("v_max");
   o.fallback_duration = p.get("fallback_duration");
   o.sample_duration = p.get("sample_duration");
-  o.robot_radius = p.get("robot_radius");
+  // The footprint of the gait choice (Algorithm 4 line 6, Eq. 12): r_robot as in the paper
+  // unless gait_footprint_radius ≥ 0 narrows it (design decision, docs/decisions/robot.md).
+  const double r = p.get("gait_footprint_radius");
+  o.robot_radius = r >= 0.0 ? r : p.get("robot_radius");
   return o;
 }
 
