@@ -26,10 +26,6 @@ NavigationModel navigationModel(Explorer& explorer) {
   return m;
 }
 
-namespace {
-
-}  // namespace
-
 void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   namespace fig = figures;
   const auto& grid = explorer.grid();
