@@ -175,9 +175,11 @@ TEST(GaitCostModel, IncrementalLearningMatchesOneShotAndMergingIsExact) {
         return lt::noisyHistogram(lt::pureBin(lt::isGray(ix) ? 0 : 2), ix % 3 == 0 ? 0.0 : 0.2,
                                   noise);
       }));
-  GaitCostModel::Options merged = paperOptions(), separate = paperOptions(), incremental = paperOptions();
+  GaitCostModel::Options merged = paperOptions(), separate = paperOptions(),
+                         incremental = paperOptions();
   separate.merge_identical_descriptors = false;
-  incremental.refactorise_fraction = 1e9;  // never rebuild: every step after the first is incremental
+  // Never rebuild: every learning step after the first is incremental.
+  incremental.refactorise_fraction = 1e9;
   GaitCostModel inc(table.geometry(), incremental), once(table.geometry(), merged),
       plain(table.geometry(), separate);
   travex::Rng rng = travex::makeRng(5, "z");
