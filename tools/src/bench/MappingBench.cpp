@@ -7,6 +7,7 @@
 #include <octomap/ColorOcTree.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -36,7 +37,20 @@ Eigen::Affine3d cameraPose() {
   return T;
 }
 
+/// The 1-minute load average: wall-clock figures on a shared machine need it beside them.
+std::string loadAverage() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (!f) return "?";
+  char buf[64] = {0};
+  const bool ok = std::fgets(buf, sizeof buf, f) != nullptr;
+  std::fclose(f);
+  if (!ok) return "?";
+  const std::string s(buf);
+  return s.substr(0, s.find(' '));
+}
+
 std::vector<BenchResult> runMappingBench(const BenchContext& ctx) {
+  const std::string load_before = loadAverage();
   const std::string path = ctx.shared_data + "/pcl_rgbd/milk_cartoon_all_small_clorox.pcd";
   const ColoredCloud frame = perception::readCloud(path);
   const Eigen::Affine3d T = cameraPose();
@@ -51,15 +65,13 @@ std::vector<BenchResult> runMappingBench(const BenchContext& ctx) {
   perception::FrameFilter filter(fo);
   const perception::DepthNoiseModel noise;
   perception::FilteredFrame probe = filter.process(frame, T);
-  Eigen::AlignedBox3d box;
-  for (const auto& p : probe.cloud.points) box.extend(p);
+  // An explorer-sized grid (200 × 250 cells = 10 × 12.5 m, as bench spatial) around the camera,
+  // so passability and descriptors cost what they cost during exploration.
   GridGeometry g;
   g.resolution = kCell;
-  g.origin = Position2(std::floor(box.min().x() / kCell) * kCell - 1.0,
-                       std::floor(box.min().y() / kCell) * kCell - 1.0);
-  g.width = static_cast<int>(std::ceil((box.max().x() - g.origin.x()) / kCell)) + 20;
-  g.height = static_cast<int>(std::ceil((box.max().y() - g.origin.y()) / kCell)) + 20;
-
+  g.origin = Position2(-5.0, -6.25);
+  g.width = 200;
+  g.height = 250;
   const auto step = [&](mapping::Mapper& mapper) {
     perception::FilteredFrame f = filter.process(frame, T);
     const std::vector<float> var =
@@ -121,7 +133,8 @@ std::vector<BenchResult> runMappingBench(const BenchContext& ctx) {
   std::vector<BenchResult> rows;
   rows.push_back({"mapping step, fresh map (frames/s)", 1.0 / t_fresh, "frames/s",
                   "bare ColorOcTree::insertPointCloud", 1.0 / t_bare,
-                  frame_note + "; target >= 30 frames/s"});
+                  frame_note + "; 200x250 grid; target >= 30 frames/s; load average " +
+                      load_before + " before, " + loadAverage() + " after"});
   rows.push_back({"mapping step, existing map (frames/s)", 1.0 / t_steady, "frames/s",
                   "bare ColorOcTree::insertPointCloud", 1.0 / t_bare, ""});
   rows.push_back({"mapping step, existing map (points/s)", valid / t_steady, "points/s",
