@@ -17,6 +17,7 @@
 #include "travex/mapping/GridIO.hpp"
 #include "travex/mapping/Mapper.hpp"
 #include "travex/mapping/Render.hpp"
+#include "travex/perception/BagReader.hpp"
 #include "travex/perception/CloudInputs.hpp"
 #include "travex/perception/NoiseModel.hpp"
 
@@ -43,7 +44,8 @@ class MapCommand : public Command {
   }
 
   void configure(CLI::App& app) override {
-    app.add_option("INPUT", inputs_, "point clouds: .pcd .ply .ptx .e57 (several are fused)")
+    app.add_option("INPUT", inputs_,
+                   "point clouds: .pcd .ply .ptx .e57 .las .bag (several are fused)")
         ->required();
     app.add_option("--cell-size", cell_size_, "grid cell size d_nu [m] (parameter cell_size)");
     app.add_option("--pose", pose_,
@@ -55,6 +57,8 @@ class MapCommand : public Command {
                    "range-cropped otherwise");
     app.add_option("--bounds", bounds_, "crop xmin,ymin,xmax,ymax [m] in the (shifted) map frame");
     app.add_option("--max-cells", max_cells_, "refuse grids with more cells (default 2e7)");
+    app.add_option("--frames", frames_,
+                   "frames of .bag inputs: A:B (A…B−1), A:, :B or A (0-based)");
     app.add_option("--noise-model", noise_model_,
                    "height noise: auto (organized frames: depth camera D435, others: constant "
                    "scan_variance), depth, constant")
@@ -101,6 +105,13 @@ class MapCommand : public Command {
     }
     if (!(max_cells_ > 0.0)) throw InvalidConfig("--max-cells: must be positive");
     std::vector<fs::path> paths(inputs_.begin(), inputs_.end());
+    if (frames_) {  // the .bag reader of this run reads only these frames
+      perception::BagReader::Options bag;
+      perception::parseBagFrameRange(*frames_, bag, "--frames");
+      perception::registerCloudFormat(".bag", [bag](const fs::path& p) {
+        return std::unique_ptr<perception::CloudSource>(new perception::BagReader(p, bag));
+      });
+    }
 
     // 2. First pass: read and validate every input, bounds, local origin.
     perception::CloudInputs inputs(paths, in);
@@ -248,7 +259,7 @@ class MapCommand : public Command {
 
   std::vector<std::string> inputs_;
   std::optional<double> cell_size_;
-  std::optional<std::string> pose_, sensor_origin_, bounds_;
+  std::optional<std::string> pose_, sensor_origin_, bounds_, frames_;
   std::optional<double> max_range_;
   double max_cells_ = 2e7;
   std::string noise_model_ = "auto";

@@ -1,0 +1,314 @@
+// travex bench formats: points/s reading E57 (the real bunny scans, and 10⁶-point files in double
+// and scaled-integer coordinates with colour) and LAS (a real sample, 10⁶ points of format 3),
+// each against the same points read from a binary PCD by PCL (perception's PCD reader) in the
+// same run, all through openCloud() as `travex map` reads them; RealSense .bag frames/s against
+// a PCD of the same frame; and the memory a 10⁷-point LAS file takes to stream.
+//
+// The synthetic E57 files come from the tests' E57 writer (tests/perception/E57TestWriter.hpp,
+// standard bit-packed CompressedVectors in ≤ 64 KiB packets), the LAS and PCD files are written
+// here. Everything goes to a temporary folder removed at the end.
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../../../tests/perception/E57TestWriter.hpp"
+#include "Bench.hpp"
+#include "travex/core/Error.hpp"
+#include "travex/core/Random.hpp"
+#include "travex/perception/BagReader.hpp"
+#include "travex/perception/CloudSource.hpp"
+
+namespace travex::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using perception::ColoredCloud;
+
+volatile std::size_t g_sink = 0;  ///< keeps the measured reads alive
+constexpr std::size_t kChunk = std::size_t{1} << 16;
+
+/// A folder under the system temp dir, removed on destruction.
+struct Scratch {
+  fs::path dir;
+  Scratch() {
+    std::random_device rd;
+    dir = fs::temp_directory_path() / ("travex-bench-formats-" + std::to_string(rd()));
+    fs::create_directories(dir);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  [[nodiscard]] std::string file(const std::string& name) const { return (dir / name).string(); }
+};
+
+/// Reads a whole file through openCloud(); @return the points delivered.
+std::size_t readAll(const std::string& path) {
+  auto source = perception::openCloud(path);
+  std::size_t n = 0;
+  while (auto c = source->next(kChunk)) n += c->size();
+  return n;
+}
+
+/// Every point of a file, concatenated (for writing the same points to PCD).
+ColoredCloud collect(const std::string& path) {
+  ColoredCloud all;
+  auto source = perception::openCloud(path);
+  bool colour = true;
+  while (auto c = source->next(kChunk)) {
+    colour = colour && c->hasColor();
+    all.points.insert(all.points.end(), c->points.begin(), c->points.end());
+    all.colors.insert(all.colors.end(), c->colors.begin(), c->colors.end());
+    all.width = c->organized() ? c->width : 0;
+    all.height += c->organized() ? c->height : 0;
+  }
+  if (!colour) all.colors.clear();
+  if (all.width * all.height != static_cast<int>(all.size())) all.width = all.height = 0;
+  return all;
+}
+
+/// Binary PCD v0.7 (x y z [rgb] as float), organized when the cloud is.
+void writePcd(const std::string& path, const ColoredCloud& c) {
+  std::ofstream out(path, std::ios::binary);
+  const bool rgb = c.hasColor();
+  const bool organized = c.width > 0 && c.height > 0;
+  out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z"
+      << (rgb ? " rgb" : "") << "\nSIZE 4 4 4" << (rgb ? " 4" : "") << "\nTYPE F F F"
+      << (rgb ? " F" : "") << "\nCOUNT 1 1 1" << (rgb ? " 1" : "") << "\nWIDTH "
+      << (organized ? c.width : static_cast<int>(c.size())) << "\nHEIGHT "
+      << (organized ? c.height : 1) << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << c.size()
+      << "\nDATA binary\n";
+  std::vector<char> rec(rgb ? 16 : 12);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const float v = static_cast<float>(c.points[i][a]);
+      std::memcpy(rec.data() + 4 * a, &v, 4);
+    }
+    if (rgb) {
+      const std::uint32_t p = (std::uint32_t{c.colors[i].r} << 16) |
+                              (std::uint32_t{c.colors[i].g} << 8) | c.colors[i].b;
+      std::memcpy(rec.data() + 12, &p, 4);
+    }
+    out.write(rec.data(), static_cast<std::streamsize>(rec.size()));
+  }
+}
+
+/// LAS 1.2, point format 3, written in blocks (so 10⁷ points need no 340 MB buffer).
+void writeLas(const std::string& path, std::size_t n, std::uint64_t seed) {
+  std::ofstream out(path, std::ios::binary);
+  unsigned char h[227] = {};
+  auto put = [&](std::size_t at, const auto& v) { std::memcpy(h + at, &v, sizeof v); };
+  std::memcpy(h, "LASF", 4);
+  h[24] = 1;
+  h[25] = 2;
+  put(94, std::uint16_t{227});
+  put(96, std::uint32_t{227});
+  h[104] = 3;
+  put(105, std::uint16_t{34});
+  put(107, static_cast<std::uint32_t>(n));
+  const double scale = 0.001, ox = 652000.0, oy = 5412000.0, oz = 200.0;
+  for (int a = 0; a < 3; ++a) put(131 + 8 * a, scale);
+  put(155, ox);
+  put(163, oy);
+  put(171, oz);
+  put(179, ox + 2000.0);
+  put(187, ox);
+  put(195, oy + 2000.0);
+  put(203, oy);
+  put(211, oz + 100.0);
+  put(219, oz);
+  out.write(reinterpret_cast<const char*>(h), sizeof h);
+  auto rng = makeRng(seed, "bench-formats-las");
+  std::vector<unsigned char> block(34 * 65536);
+  for (std::size_t done = 0; done < n;) {
+    const std::size_t m = std::min<std::size_t>(65536, n - done);
+    std::memset(block.data(), 0, 34 * m);
+    for (std::size_t i = 0; i < m; ++i) {
+      unsigned char* r = block.data() + 34 * i;
+      const std::int32_t xyz[3] = {static_cast<std::int32_t>(uniformIndex(rng, 2000000)),
+                                   static_cast<std::int32_t>(uniformIndex(rng, 2000000)),
+                                   static_cast<std::int32_t>(uniformIndex(rng, 100000))};
+      std::memcpy(r, xyz, 12);
+      const std::uint16_t rgb[3] = {static_cast<std::uint16_t>(uniformIndex(rng, 65536)),
+                                    static_cast<std::uint16_t>(uniformIndex(rng, 65536)),
+                                    static_cast<std::uint16_t>(uniformIndex(rng, 65536))};
+      std::memcpy(r + 28, rgb, 6);
+    }
+    out.write(reinterpret_cast<const char*>(block.data()), static_cast<std::streamsize>(34 * m));
+    done += m;
+  }
+}
+
+/// An E57 scan of n random points in a 20 m box with 8-bit colour.
+test::E57Scan e57Scan(std::size_t n, bool scaled, std::uint64_t seed) {
+  auto rng = makeRng(seed, "bench-formats-e57");
+  std::vector<double> x(n), y(n), z(n), r(n), g(n), b(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = 0.001 * static_cast<double>(uniformIndex(rng, 20000)) - 10.0;
+    y[i] = 0.001 * static_cast<double>(uniformIndex(rng, 20000)) - 10.0;
+    z[i] = 0.001 * static_cast<double>(uniformIndex(rng, 5000));
+    r[i] = static_cast<double>(uniformIndex(rng, 256));
+    g[i] = static_cast<double>(uniformIndex(rng, 256));
+    b[i] = static_cast<double>(uniformIndex(rng, 256));
+  }
+  test::E57Scan s;
+  s.name = scaled ? "scaled" : "double";
+  s.translation = Eigen::Vector3d(100.0, 200.0, 1.0);
+  using F = test::E57Field;
+  if (scaled) {
+    // int32 range at 0.1 mm, as scanners export.
+    const std::int64_t lo = -2147483647 - 1, hi = 2147483647;
+    s.fields = {F::scaled("cartesianX", lo, hi, 1e-4, 0.0, x),
+                F::scaled("cartesianY", lo, hi, 1e-4, 0.0, y),
+                F::scaled("cartesianZ", lo, hi, 1e-4, 0.0, z)};
+  } else {
+    s.fields = {F::float64("cartesianX", x), F::float64("cartesianY", y),
+                F::float64("cartesianZ", z)};
+  }
+  s.fields.push_back(F::integer("colorRed", 0, 255, r));
+  s.fields.push_back(F::integer("colorGreen", 0, 255, g));
+  s.fields.push_back(F::integer("colorBlue", 0, 255, b));
+  return s;
+}
+
+/// Current resident set size [bytes] (/proc/self/statm).
+std::size_t residentBytes() {
+  std::ifstream in("/proc/self/statm");
+  std::size_t pages = 0, resident = 0;
+  in >> pages >> resident;
+  return resident * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+}
+
+/// One row: points/s of reading `path` against reading `pcd` (the same points) by PCL.
+BenchResult versusPcd(const std::string& label, const std::string& path, const std::string& pcd,
+                      std::size_t points, double min_time) {
+  const double t = measureSeconds(
+      label, [&] { g_sink = g_sink + readAll(path); }, min_time);
+  const double tp = measureSeconds(
+      label + " pcd", [&] { g_sink = g_sink + readAll(pcd); }, min_time);
+  BenchResult r;
+  r.case_name = label;
+  r.value = static_cast<double>(points) / t;
+  r.unit = "points/s";
+  r.baseline_case = "PCD (binary, PCL) of the same " + std::to_string(points) + " points";
+  r.baseline_value = static_cast<double>(points) / tp;
+  r.note = std::to_string(fs::file_size(path)) + " bytes vs " + std::to_string(fs::file_size(pcd)) +
+           " bytes of PCD";
+  return r;
+}
+
+std::vector<BenchResult> runFormatsBench(const BenchContext& ctx) {
+  const double min_time = ctx.quick ? 0.2 : 1.0;
+  const std::size_t n = ctx.quick ? 200000 : 1000000;
+  Scratch tmp;
+  std::vector<BenchResult> rows;
+
+  // Real E57 samples (libE57 reference bunny: 30 571 points, double and scaled int32).
+  for (const char* name : {"bunnyDouble.e57", "bunnyInt32.e57"}) {
+    const std::string path = ctx.shared_data + "/e57_samples/" + name;
+    if (!fs::exists(path)) continue;
+    const ColoredCloud c = collect(path);
+    const std::string pcd = tmp.file(std::string(name) + ".pcd");
+    writePcd(pcd, c);
+    rows.push_back(versusPcd(std::string("E57 ") + name, path, pcd, c.size(), min_time));
+  }
+  // Synthetic E57, 10⁶ points with colour: double and scaled-integer coordinates.
+  for (bool scaled : {false, true}) {
+    const std::string path = tmp.file(scaled ? "scaled.e57" : "double.e57");
+    test::E57WriteOptions wo;
+    wo.max_stream_bytes_per_packet = 10000;  // six streams fit a 64 KiB packet
+    test::writeE57(path, {e57Scan(n, scaled, 1)}, wo);
+    const ColoredCloud c = collect(path);
+    const std::string pcd = path + ".pcd";
+    writePcd(pcd, c);
+    rows.push_back(versusPcd(std::string("E57 ") + (scaled ? "scaled int32" : "double") +
+                                 " xyz + rgb, " + std::to_string(n) + " points",
+                             path, pcd, c.size(), min_time));
+  }
+  // LAS: a real sample and 10⁶ points of format 3.
+  {
+    const std::string sample = ctx.shared_data + "/las_samples/sample_c.las";
+    if (fs::exists(sample)) {
+      const ColoredCloud c = collect(sample);
+      const std::string pcd = tmp.file("sample_c.pcd");
+      writePcd(pcd, c);
+      rows.push_back(versusPcd("LAS sample_c.las", sample, pcd, c.size(), min_time));
+    }
+    const std::string path = tmp.file("synthetic.las");
+    writeLas(path, n, 2);
+    const ColoredCloud c = collect(path);
+    const std::string pcd = tmp.file("synthetic.las.pcd");
+    writePcd(pcd, c);
+    rows.push_back(versusPcd("LAS 1.2 format 3, " + std::to_string(n) + " points", path, pcd,
+                             c.size(), min_time));
+  }
+  // RealSense .bag: frames/s (depth deprojection + colour alignment) against a PCD of a frame.
+  {
+    const std::string bag = ctx.shared_data + "/realsense_bag/single_depth_color_640x480.bag";
+    if (fs::exists(bag)) {
+      perception::BagReader::Options first;
+      first.end_frame = 1;
+      perception::BagReader reader(bag, first);
+      ColoredCloud frame;
+      while (auto c = reader.next(std::size_t{1} << 20)) {
+        frame.points.insert(frame.points.end(), c->points.begin(), c->points.end());
+        frame.colors.insert(frame.colors.end(), c->colors.begin(), c->colors.end());
+      }
+      frame.width = 640;
+      frame.height = 480;
+      const std::string pcd = tmp.file("frame.pcd");
+      writePcd(pcd, frame);
+      const double t = measureSeconds(
+          "bag", [&] { g_sink = g_sink + readAll(bag); }, min_time);
+      const double tp = measureSeconds(
+          "bag pcd", [&] { g_sink = g_sink + readAll(pcd); }, min_time);
+      BenchResult r;
+      r.case_name = "RealSense .bag 640x480 depth+colour, 2 frames";
+      r.value = 2.0 / t;
+      r.unit = "frames/s";
+      r.baseline_case = "PCD (binary, PCL) of one such frame, organized";
+      r.baseline_value = 1.0 / tp;
+      r.note = "includes opening the bag and its index each time";
+      rows.push_back(r);
+    }
+  }
+  // Streaming memory: a 10⁷-point LAS (340 MB) read chunk by chunk through openCloud().
+  if (!ctx.quick) {
+    const std::size_t big = 10'000'000;
+    const std::string path = tmp.file("big.las");
+    writeLas(path, big, 3);
+    const std::size_t before = residentBytes();
+    std::size_t peak = before, points = 0;
+    auto source = perception::openCloud(path);
+    while (auto c = source->next(std::size_t{1} << 20)) {
+      points += c->size();
+      peak = std::max(peak, residentBytes());
+    }
+    g_sink = g_sink + points;
+    BenchResult r;
+    r.case_name = "LAS stream 10^7 points, 2^20-point chunks: resident memory growth";
+    r.value = static_cast<double>(peak - before) / 1e6;
+    r.unit = "MB";
+    r.baseline_case = "file size";
+    r.baseline_value = static_cast<double>(fs::file_size(path)) / 1e6;
+    r.note = std::to_string(points) + " points read";
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace
+}  // namespace travex::tools
+
+TRAVEX_REGISTER_BENCH(
+    Formats, "formats",
+    "E57/LAS points/s and RealSense .bag frames/s vs the same points as PCD (PCL)",
+    ::travex::tools::runFormatsBench)
