@@ -211,6 +211,34 @@ std::vector<BenchResult> runFormatsBench(const BenchContext& ctx) {
   Scratch tmp;
   std::vector<BenchResult> rows;
 
+  // Streaming memory first (a fresh heap): a 10⁷-point LAS (340 MB) read through openCloud()
+  // in chunks of 2¹⁶ and 2²⁰ points; the growth follows the chunk, not the file.
+  if (!ctx.quick) {
+    const std::size_t big = 10'000'000;
+    const std::string path = tmp.file("big.las");
+    writeLas(path, big, 3);
+    for (std::size_t chunk : {std::size_t{1} << 16, std::size_t{1} << 20}) {
+      const std::size_t before = residentBytes();
+      std::size_t peak = before, points = 0;
+      auto source = perception::openCloud(path);
+      while (auto c = source->next(chunk)) {
+        points += c->size();
+        peak = std::max(peak, residentBytes());
+      }
+      g_sink = g_sink + points;
+      BenchResult r;
+      r.case_name = "LAS stream 10^7 points, 2^" +
+                    std::to_string(chunk == (std::size_t{1} << 16) ? 16 : 20) +
+                    "-point chunks: resident memory growth";
+      r.value = static_cast<double>(peak - before) / 1e6;
+      r.unit = "MB";
+      r.baseline_case = "file size";
+      r.baseline_value = static_cast<double>(fs::file_size(path)) / 1e6;
+      r.note = std::to_string(points) + " points read";
+      rows.push_back(r);
+    }
+    fs::remove(path);
+  }
   // Real E57 samples (libE57 reference bunny: 30 571 points, double and scaled int32).
   for (const char* name : {"bunnyDouble.e57", "bunnyInt32.e57"}) {
     const std::string path = ctx.shared_data + "/e57_samples/" + name;
@@ -279,28 +307,6 @@ std::vector<BenchResult> runFormatsBench(const BenchContext& ctx) {
       r.note = "includes opening the bag and its index each time";
       rows.push_back(r);
     }
-  }
-  // Streaming memory: a 10⁷-point LAS (340 MB) read chunk by chunk through openCloud().
-  if (!ctx.quick) {
-    const std::size_t big = 10'000'000;
-    const std::string path = tmp.file("big.las");
-    writeLas(path, big, 3);
-    const std::size_t before = residentBytes();
-    std::size_t peak = before, points = 0;
-    auto source = perception::openCloud(path);
-    while (auto c = source->next(std::size_t{1} << 20)) {
-      points += c->size();
-      peak = std::max(peak, residentBytes());
-    }
-    g_sink = g_sink + points;
-    BenchResult r;
-    r.case_name = "LAS stream 10^7 points, 2^20-point chunks: resident memory growth";
-    r.value = static_cast<double>(peak - before) / 1e6;
-    r.unit = "MB";
-    r.baseline_case = "file size";
-    r.baseline_value = static_cast<double>(fs::file_size(path)) / 1e6;
-    r.note = std::to_string(points) + " points read";
-    rows.push_back(r);
   }
   return rows;
 }
