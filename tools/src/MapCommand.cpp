@@ -19,6 +19,7 @@
 #include "travex/mapping/Render.hpp"
 #include "travex/perception/BagReader.hpp"
 #include "travex/perception/CloudInputs.hpp"
+#include "travex/perception/CloudSource.hpp"
 #include "travex/perception/NoiseModel.hpp"
 
 namespace travex::tools {
@@ -44,8 +45,10 @@ class MapCommand : public Command {
   }
 
   void configure(CLI::App& app) override {
-    app.add_option("INPUT", inputs_,
-                   "point clouds: .pcd .ply .ptx .e57 .las .bag (several are fused)")
+    std::string formats;  // the registered readers (perception/CloudSource.hpp)
+    for (const auto& ext : perception::cloudFormats())
+      formats += (formats.empty() ? "" : " ") + ext;
+    app.add_option("INPUT", inputs_, "point clouds: " + formats + " (several are fused)")
         ->required();
     app.add_option("--cell-size", cell_size_, "grid cell size d_nu [m] (parameter cell_size)");
     app.add_option("--pose", pose_,
@@ -120,7 +123,7 @@ class MapCommand : public Command {
     if (in.filter.bounds) mapped = mapped.intersection(*in.filter.bounds);
     const GridGeometry geometry = gridGeometry(inputs.bounds(), bounds, res);
     checkOctreeRange(mapped, res, "inputs reach ", "--bounds");
-    checkOctreeRange(inputs.originBounds(), res, "scan sensor origins reach ", "--sensor-origin");
+    checkOriginRange(inputs, res);
 
     // 3. Second pass: filter, noise, integrate.
     const perception::DepthNoiseModel depth_model;
@@ -255,6 +258,24 @@ class MapCommand : public Command {
                           " m from the map origin, beyond the octree's ±" +
                           fmt(kOctreeHalfVoxels * res) + " m at " + fmt(res) +
                           " m cells; use a larger --cell-size or " + remedy);
+  }
+
+  /// The ray origins must lie in the octree too. LAS files and some PTX scans record no usable
+  /// sensor position (zero, far from georeferenced points): suggest one above the data.
+  static void checkOriginRange(const perception::CloudInputs& inputs, double res) {
+    const Eigen::AlignedBox3d& b = inputs.originBounds();
+    const double extent = std::max(b.min().cwiseAbs().maxCoeff(), b.max().cwiseAbs().maxCoeff());
+    if (extent <= kOctreeHalfVoxels * res) return;
+    const Eigen::AlignedBox3d data = inputs.unshiftedBounds();
+    const Eigen::Vector3d above(data.center().x(), data.center().y(), data.max().z() + 10.0);
+    std::ostringstream s;
+    s.precision(12);
+    s << "--sensor-origin: the inputs' ray-casting origins lie up to " << extent
+      << " m from the map origin, beyond the octree's ±" << kOctreeHalfVoxels * res << " m at "
+      << res << " m cells (the file records no usable sensor position?); give one, e.g. "
+      << "--sensor-origin " << std::round(above.x()) << "," << std::round(above.y()) << ","
+      << std::round(above.z());
+    throw InvalidConfig(s.str());
   }
 
   std::vector<std::string> inputs_;
