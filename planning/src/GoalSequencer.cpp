@@ -19,7 +19,7 @@ GoalSequencerOptions GoalSequencerOptions::fromParameters(const Parameters& p) {
 
 std::int64_t sequencerIterations(int goals) {
   const std::int64_t m = std::max(goals, 1);
-  return 200 + 10 * m;
+  return 150 + 8 * m;
 }
 
 namespace {

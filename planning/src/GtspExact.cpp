@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 #if defined(__SSE2__)
@@ -34,6 +35,7 @@ int pickStartSet(const GtspInstance& inst, int start_set) {
 
 /// min over i < len of a[i] + b[i]; SSE2 when available (two doubles per instruction).
 inline double minPlus(const double* a, const double* b, int len) {
+  if (len == 1) return a[0] + b[0];
   double best = kInf;
   int i = 0;
 #if defined(__SSE2__)
@@ -118,32 +120,40 @@ GtspSolution solveExact(const GtspInstance& inst, int start_set) {
     for (int u = 0; u < N; ++u)
       tr[static_cast<std::size_t>(w) * N + u] =
           inst.cost(node_of[static_cast<std::size_t>(u)], node_of[static_cast<std::size_t>(w)]);
-  std::vector<double> dp(subsets * static_cast<std::size_t>(N), kInf);
-  auto at = [&](std::size_t S) { return dp.data() + S * static_cast<std::size_t>(N); };
+  // Not initialised: dp[T][w] is written before it is read for every w in T's sets (T runs in
+  // increasing order, so every S ⊂ T is done), and entries of nodes outside T are never read.
+  const std::unique_ptr<double[]> dp(new double[subsets * static_cast<std::size_t>(N)]);
+  auto at = [&](std::size_t S) { return dp.get() + S * static_cast<std::size_t>(N); };
 
   double best_cost = kInf;
   std::vector<int> best_tour;
   std::vector<std::pair<int, int>> ranges;  // node ranges of a subset's blocks
+  ranges.reserve(static_cast<std::size_t>(m1));
+  std::vector<int> blocks(static_cast<std::size_t>(m1));
   for (int r : inst.set(s0)) {
-    std::fill(dp.begin(), dp.end(), kInf);
     for (int j = 0; j < m1; ++j)
       for (int u = block(j); u < block(j + 1); ++u)
         at(std::size_t{1} << j)[u] = inst.cost(r, node_of[static_cast<std::size_t>(u)]);
     for (std::size_t T = 1; T < subsets; ++T) {
       if ((T & (T - 1)) == 0) continue;  // singletons are initialised
       double* dT = at(T);
-      for (int j = 0; j < m1; ++j) {
-        if (!(T & (std::size_t{1} << j))) continue;
+      int nb = 0;
+      for (int p = 0; p < m1; ++p)
+        if (T & (std::size_t{1} << p)) blocks[static_cast<std::size_t>(nb++)] = p;
+      for (int jj = 0; jj < nb; ++jj) {
+        const int j = blocks[static_cast<std::size_t>(jj)];
         const std::size_t S = T & ~(std::size_t{1} << j);
         const double* dS = at(S);
+        // Node ranges of S: T's blocks without j, adjacent blocks merged.
         ranges.clear();
-        for (int p = 0; p < m1; ++p)
-          if (S & (std::size_t{1} << p)) {
-            if (!ranges.empty() && ranges.back().second == block(p))
-              ranges.back().second = block(p + 1);
-            else
-              ranges.emplace_back(block(p), block(p + 1));
-          }
+        for (int kk = 0; kk < nb; ++kk) {
+          if (kk == jj) continue;
+          const int p = blocks[static_cast<std::size_t>(kk)];
+          if (!ranges.empty() && ranges.back().second == block(p))
+            ranges.back().second = block(p + 1);
+          else
+            ranges.emplace_back(block(p), block(p + 1));
+        }
         for (int w = block(j); w < block(j + 1); ++w) {
           const double* col = tr.data() + static_cast<std::size_t>(w) * N;
           double best = kInf;

@@ -50,7 +50,9 @@ GtspSolverOptions GtspSolverOptions::fromParameters(const Parameters& p) {
 
 std::int64_t autoIterations(int sets) {
   const std::int64_t m = std::max(sets, 1);
-  return 1000 + 30 * m;
+  // Linear for GTSPLIB-sized instances; the quadratic term gives the 100+ set instances the
+  // rounds their longer tours need (docs/bench/gtsp.md).
+  return 1000 + 30 * m + m * m / 5;
 }
 
 int autoTrials(int sets) { return sets <= 30 ? 2 : 3; }
