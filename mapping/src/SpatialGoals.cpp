@@ -51,7 +51,9 @@ using v8i = std::int32_t __attribute__((vector_size(32)));
 /// per lane Σ I_cell over the observable owned cells of the ray trie. `hg` and `blk` point at the
 /// first lane's cell in the padded arrays (lane l at +l); `zo` and `h0` are the lanes' sensor
 /// heights and ground elevations; `stack` holds 4·8 floats per trie depth (the ray state at branch
-/// nodes).
+/// nodes). `sat` (row pitch `sat_pitch`) is the summed-area table of counting cells over the padded
+/// grid, (x0, y0) the first lane's padded cell and lane_span the padded columns to the last lane;
+/// together with skip_end and box they let the walk skip subtrees that hold no counting cell.
 __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
     const float* hg, const float* blk, const std::int32_t* offset, const float* inv_dist,
     const float* target_inv, const std::int32_t* depth, const std::uint8_t* branch,
