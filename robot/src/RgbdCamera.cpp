@@ -10,29 +10,27 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 }
 
 RgbdCamera::RgbdCamera(std::shared_ptr<const World> world,
-                       std::shared_ptr<const TerrainScene> scene, std::uint64_t seed)
-    : Sensor(std::move(world), std::move(scene), seed) {
+                       std::shared_ptr<const TerrainScene> scene, std::uint64_t seed, int stride)
+    : Sensor(std::move(world), std::move(scene), seed), stride_(stride) {
+  if (stride < 1)
+    throw InvalidConfig("sim_camera_stride must be >= 1, got " + std::to_string(stride));
   const SensorSpec& s = spec();
   if (s.type != SensorType::Pinhole)
     throw InvalidInput("world " + world_->name() + ": RgbdCamera needs a pinhole sensor");
   const int W = s.width, H = s.height;
   dirs_robot_.reserve(static_cast<std::size_t>(W) * H);
-  pixel_of_.reserve(dirs_robot_.capacity());
   axis_cos_.reserve(dirs_robot_.capacity());
-  // 4 × 4 tiles, row-major inside a tile, tiles row-major: a 16-ray packet is one tile.
-  for (int tv = 0; tv < H; tv += 4)
-    for (int tu = 0; tu < W; tu += 4)
-      for (int v = tv; v < std::min(tv + 4, H); ++v)
-        for (int u = tu; u < std::min(tu + 4, W); ++u) {
-          const Eigen::Vector3f d = pixelDirection(u, v);
-          dirs_robot_.push_back(d);
-          pixel_of_.push_back(v * W + u);
-          // cos of the angle to the optical axis = 1 / |(x_n, y_n, 1)|
-          const double fx = 0.5 * W / std::tan(0.5 * s.hfov_deg * kDegToRad);
-          const double fy = 0.5 * H / std::tan(0.5 * s.vfov_deg * kDegToRad);
-          const double xn = (u + 0.5 - 0.5 * W) / fx, yn = (v + 0.5 - 0.5 * H) / fy;
-          axis_cos_.push_back(static_cast<float>(1.0 / std::sqrt(xn * xn + yn * yn + 1.0)));
-        }
+  const double fx = 0.5 * W / std::tan(0.5 * s.hfov_deg * kDegToRad);
+  const double fy = 0.5 * H / std::tan(0.5 * s.vfov_deg * kDegToRad);
+  // Pixel order, row by row: a 16-ray packet is 16 neighbouring pixels of one row.
+  const int first = (stride - 1) / 2;
+  for (int v = first; v < H; v += stride)
+    for (int u = first; u < W; u += stride) {
+      dirs_robot_.push_back(pixelDirection(u, v));
+      // cos of the angle to the optical axis = 1 / |(x_n, y_n, 1)|
+      const double xn = (u + 0.5 - 0.5 * W) / fx, yn = (v + 0.5 - 0.5 * H) / fy;
+      axis_cos_.push_back(static_cast<float>(1.0 / std::sqrt(xn * xn + yn * yn + 1.0)));
+    }
 }
 
 Eigen::Vector3f RgbdCamera::pixelDirection(int u, int v) const {
@@ -78,27 +76,21 @@ perception::ColoredCloud RgbdCamera::sense(const Pose2& robot_pose, Seconds stam
   }
   scene_->intersect(o, dirs_map_, {static_cast<float>(s.range)}, hits_, mode_);
 
-  // Emit in pixel order (row by row), independent of the tile order used for casting.
-  hit_of_pixel_.assign(n, -1);
   std::size_t count = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (hits_[i].hit()) {
-      hit_of_pixel_[static_cast<std::size_t>(pixel_of_[i])] = static_cast<int>(i);
-      ++count;
-    }
+  for (const RayHit& h : hits_) count += h.hit() ? 1 : 0;
+  beginFrame();
   perception::ColoredCloud cloud;
   cloud.reserve(count, true);
   cloud.sensor_origin = o;
   cloud.stamp = stamp;
   cloud.frame = "map";
   const auto& colors = world_->colors();
-  for (std::size_t px = 0; px < n; ++px) {
-    const int i = hit_of_pixel_[px];
-    if (i < 0) continue;
-    const RayHit& h = hits_[static_cast<std::size_t>(i)];
+  for (std::size_t i = 0; i < n; ++i) {
+    const RayHit& h = hits_[i];
+    if (!h.hit()) continue;
     const double t = h.distance;
-    const double f = noiseFactor(t * axis_cos_[static_cast<std::size_t>(i)]);  // d = depth
-    cloud.points.push_back(o + (t * f) * dirs_map_[static_cast<std::size_t>(i)].cast<double>());
+    const double f = noiseFactor(t * axis_cos_[i]);  // d = depth along the optical axis
+    cloud.points.push_back(o + (t * f) * dirs_map_[i].cast<double>());
     cloud.colors.push_back(colors[static_cast<std::size_t>(h.cell)]);
   }
   return cloud;

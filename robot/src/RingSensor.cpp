@@ -45,6 +45,7 @@ perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stam
     }
   scene_->occluded(o, dirs_, dist_, blocked_, mode_);
 
+  beginFrame();
   perception::ColoredCloud cloud;
   std::size_t count = 0;
   for (auto b : blocked_) count += b ? 0 : 1;

@@ -10,6 +10,7 @@ SimulatorOptions SimulatorOptions::fromParameters(const Parameters& p) {
   SimulatorOptions o;
   o.localization_noise = p.get("localization_noise");
   o.localization_yaw_noise = p.get("localization_yaw_noise");
+  o.camera_stride = p.getInt("sim_camera_stride");
   return o;
 }
 
@@ -27,7 +28,7 @@ Simulator::Simulator(std::shared_ptr<const World> world, std::uint64_t seed, Opt
                      std::optional<Pose2> start, std::shared_ptr<const TerrainScene> scene)
     : world_(std::move(world)),
       scene_(scene ? std::move(scene) : std::make_shared<const TerrainScene>(*world_)),
-      sensor_(makeSensor(world_, seed, scene_)),
+      sensor_(makeSensor(world_, seed, scene_, options.camera_stride)),
       hexapod_(world_, nullptr, checkedStart(*world_, start), seed, kControlStep),
       options_(options),
       loc_rng_(makeRng(seed, "localization")) {

@@ -138,7 +138,7 @@ TEST(RgbdCamera, SameSeedSameCloudAndDepthNoiseFollowsTheModel) {
   const Position3 o = a.origin(pose);
   const Eigen::Vector3d axis(std::cos(25 * M_PI / 180), 0, -std::sin(25 * M_PI / 180));
   const DepthNoise n{0.000611, 0.003587, 0.3515};
-  double sum = 0, sum2 = 0;
+  double sum = 0, sum2 = 0, beyond2 = 0, beyond3 = 0;
   for (std::size_t i = 0; i < ca.size(); ++i) {
     const Eigen::Vector3d de = exact.points[i] - o, dn = ca.points[i] - o;
     EXPECT_LT(de.normalized().cross(dn.normalized()).norm(), 1e-6);  // same ray
@@ -146,10 +146,38 @@ TEST(RgbdCamera, SameSeedSameCloudAndDepthNoiseFollowsTheModel) {
     const double zscore = (noisy - depth) / n.sigma(depth);
     sum += zscore;
     sum2 += zscore * zscore;
+    beyond2 += std::abs(zscore) > 2;
+    beyond3 += std::abs(zscore) > 3;
   }
   const double m = sum / ca.size(), sd = std::sqrt(sum2 / ca.size() - m * m);
   EXPECT_NEAR(m, 0.0, 0.02);
   EXPECT_NEAR(sd, 1.0, 0.02);
+  // Gaussian tails: P(|z| > 2) = 4.55 %, P(|z| > 3) = 0.27 %.
+  EXPECT_NEAR(beyond2 / ca.size(), 0.0455, 0.004);
+  EXPECT_NEAR(beyond3 / ca.size(), 0.0027, 0.0008);
+}
+
+TEST(RgbdCamera, StrideCastsASubsetOfTheSamePixels) {
+  const auto w = wallWorld(false);
+  auto scene = std::make_shared<const TerrainScene>(*w);
+  RgbdCamera full(w, scene, 1), third(w, scene, 1, 3);
+  EXPECT_EQ(third.raysPerFrame(), 141u * 80u);  // u = 1, 4, …, 421; v = 1, 4, …, 238
+  const Pose2 pose{Position2(0.5, 2.0), 0.0};
+  const auto a = full.sense(pose, 0), b = third.sense(pose, 0);
+  // Every strided point is the full camera's point of pixel (3i + 1, 3j + 1).
+  const Position3 o = full.origin(pose);
+  std::size_t k = 0;
+  for (int v = 1; v < 240; v += 3)
+    for (int u = 1; u < 424; u += 3) {
+      const auto h = analyticHit(*w, o, full.pixelDirection(u, v).cast<double>(), true);
+      if (!h) continue;
+      ASSERT_LT(k, b.size());
+      EXPECT_LT((b.points[k] - h->first).norm(), 2e-4);
+      ++k;
+    }
+  EXPECT_EQ(k, b.size());
+  EXPECT_LT(b.size() * 8, a.size());
+  EXPECT_THROW(RgbdCamera(w, scene, 1, 0), InvalidConfig);
 }
 
 TEST(RgbdCamera, RejectsARingWorld) {

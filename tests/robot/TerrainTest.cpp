@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include "TestWorlds.hpp"
 #include "travex/core/Random.hpp"
@@ -19,8 +21,8 @@ World wallWorld() {
 TEST(TerrainScene, HitsTopSquaresAndVerticalFacesAtTheRightDistance) {
   const World w = wallWorld();
   const TerrainScene scene(w);
-  // 2 per pixel + 2 per differing neighbour pair (two wall edges, 40 rows each).
-  EXPECT_EQ(scene.triangleCount(), 2u * (40 * 40 + 2 * 40));
+  // Merged: three flat rectangles (ground, wall top, ground) and two runs of wall faces.
+  EXPECT_EQ(scene.triangleCount(), 2u * 5);
   std::vector<RayHit> hits;
   // Straight down onto the ground at (0.51, 0.73): 1.0 m below the origin at z = 1.1.
   scene.intersect(Position3(0.51, 0.73, 1.1), {Eigen::Vector3f(0, 0, -1)}, {10.0f}, hits);
@@ -38,6 +40,86 @@ TEST(TerrainScene, HitsTopSquaresAndVerticalFacesAtTheRightDistance) {
   // Beyond max_distance: no hit.
   scene.intersect(Position3(0.51, 0.73, 1.1), {Eigen::Vector3f(0, 0, -1)}, {0.9f}, hits);
   EXPECT_FALSE(hits[0].hit());
+}
+
+/// Reference first hit on the per-pixel surface (world-format.md: flat squares joined by vertical
+/// faces), by walking the cells along the ray's ground projection (2-D DDA). @return (t, cell).
+std::optional<std::pair<double, int>> referenceHit(const World& w, const Position3& o,
+                                                   const Eigen::Vector3d& d, double tmax) {
+  const GridGeometry& g = w.geometry();
+  const double res = g.resolution;
+  CellIndex c = g.cellOf(o.head<2>());
+  if (!g.contains(c)) return std::nullopt;
+  const int sx = d.x() > 0 ? 1 : -1, sy = d.y() > 0 ? 1 : -1;
+  auto boundary = [&](double p, double dir, int cell, int step, double origin) {
+    if (std::abs(dir) < 1e-15) return std::numeric_limits<double>::infinity();
+    const double edge = origin + (cell + (step > 0 ? 1 : 0)) * res;
+    return (edge - p) / dir;
+  };
+  double t_in = 0.0;
+  while (t_in <= tmax) {
+    const double zc = w.elevation()(c.x(), c.y());
+    const double z_in = o.z() + t_in * d.z();
+    if (z_in < zc) return std::make_pair(t_in, g.linear(c));  // a vertical face (or start below)
+    const double tx = boundary(o.x(), d.x(), c.x(), sx, g.origin.x());
+    const double ty = boundary(o.y(), d.y(), c.y(), sy, g.origin.y());
+    const double t_out = std::min(tx, ty);
+    if (d.z() < 0) {
+      const double t_top = (zc - o.z()) / d.z();
+      if (t_top <= std::min(t_out, tmax)) return std::make_pair(t_top, g.linear(c));
+    }
+    if (tx < ty)
+      c.x() += sx;
+    else
+      c.y() += sy;
+    if (!g.contains(c)) return std::nullopt;
+    t_in = t_out;
+  }
+  return std::nullopt;
+}
+
+TEST(TerrainScene, MergedMeshMatchesThePerPixelSurface) {
+  // Blocks of random heights (so that the mesh merges runs and rectangles) plus single spikes.
+  Rng rng = makeRng(11, "terrain");
+  std::vector<double> blocks(25);
+  for (double& b : blocks) b = 0.05 * std::floor(6 * uniform01(rng));
+  const World w = test::makeWorld(test::exampleSpec(), 50, 50, 0.05, [&](const Position2& p) {
+    const int bx = std::min(4, static_cast<int>(p.x() / 0.5)),
+              by = std::min(4, static_cast<int>(p.y() / 0.5));
+    const double spike =
+        (std::lround(p.x() / 0.05) * 7 + std::lround(p.y() / 0.05) * 3) % 29 == 0 ? 0.2 : 0.0;
+    return blocks[static_cast<std::size_t>(5 * by + bx)] + spike;
+  });
+  const TerrainScene scene(w);
+  EXPECT_LT(scene.triangleCount(), 2u * 50 * 50);  // merged
+  std::vector<Eigen::Vector3f> dirs;
+  for (int i = 0; i < 4000; ++i)
+    dirs.push_back(Eigen::Vector3f(static_cast<float>(standardNormal(rng)),
+                                   static_cast<float>(standardNormal(rng)),
+                                   static_cast<float>(-0.4 * std::abs(standardNormal(rng))))
+                       .normalized());
+  int hits = 0, compared = 0;
+  for (const Position3 o : {Position3(1.23, 1.31, 0.6), Position3(0.41, 2.07, 0.45)}) {
+    std::vector<RayHit> got;
+    scene.intersect(o, dirs, {2.0f}, got);
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      const auto ref = referenceHit(w, o, dirs[i].cast<double>(), 2.0);
+      EXPECT_EQ(got[i].hit(), ref.has_value()) << i;
+      if (!ref || !got[i].hit()) continue;
+      ++hits;
+      EXPECT_NEAR(got[i].distance, ref->first, 2e-5) << i;
+      // The owning cell may differ only for hits within float precision of a cell edge.
+      const Position3 p = o + ref->first * dirs[i].cast<double>();
+      const double fx = std::abs(p.x() / 0.05 - std::round(p.x() / 0.05));
+      const double fy = std::abs(p.y() / 0.05 - std::round(p.y() / 0.05));
+      if (fx > 1e-3 && fy > 1e-3) {
+        ++compared;
+        EXPECT_EQ(got[i].cell, ref->second) << i;
+      }
+    }
+  }
+  EXPECT_GT(hits, 3000);
+  EXPECT_GT(compared, 1500);
 }
 
 TEST(TerrainScene, CastModesAgree) {

@@ -16,15 +16,19 @@ namespace travex::robot {
 /// by row; the cloud is unorganised (misses are dropped).
 /// Pixel (u, v) looks along ((u + ½ − W/2)/f_x, (v + ½ − H/2)/f_y, 1) in the optical frame
 /// (x right, y down, z forward), f_x = (W/2)/tan(hfov/2), f_y = (H/2)/tan(vfov/2).
-/// Rays are cast in 4 × 4 pixel tiles for packet coherence. Cost: O(W·H·log triangles) per frame.
+/// Rays are cast in pixel order, 16 neighbouring pixels of a row per packet. Cost:
+/// O(W·H·log triangles) per frame.
 class RgbdCamera : public Sensor {
  public:
-  /// @throws InvalidInput when the world's sensor is not a pinhole.
+  /// @param stride cast only pixels (k·stride + ⌊(stride−1)/2⌋) of every such row (1 = all):
+  ///        the same camera with fewer rays, a simulation speed knob (sim_camera_stride)
+  /// @throws InvalidInput when the world's sensor is not a pinhole; InvalidConfig for stride < 1.
   RgbdCamera(std::shared_ptr<const World> world, std::shared_ptr<const TerrainScene> scene,
-             std::uint64_t seed);
+             std::uint64_t seed, int stride = 1);
 
   [[nodiscard]] perception::ColoredCloud sense(const Pose2& robot_pose, Seconds stamp) override;
   [[nodiscard]] std::size_t raysPerFrame() const override { return dirs_robot_.size(); }
+  [[nodiscard]] int stride() const { return stride_; }
 
   /// Unit direction of pixel (u, v) in the robot frame (x forward, y left, z up).
   [[nodiscard]] Eigen::Vector3f pixelDirection(int u, int v) const;
@@ -34,13 +38,12 @@ class RgbdCamera : public Sensor {
                                                        const Position3& p_map) const;
 
  private:
-  std::vector<Eigen::Vector3f> dirs_robot_;  // tile order
-  std::vector<int> pixel_of_;                // tile order → pixel index v·W + u
-  std::vector<float> axis_cos_;              // tile order: cos(angle to the optical axis)
+  int stride_ = 1;
+  std::vector<Eigen::Vector3f> dirs_robot_;  // pixel v·W + u (of the cast pixels)
+  std::vector<float> axis_cos_;              // cos(angle to the optical axis) per pixel
   // per-frame buffers
   std::vector<Eigen::Vector3f> dirs_map_;
   std::vector<RayHit> hits_;
-  std::vector<int> hit_of_pixel_;
 };
 
 }  // namespace travex::robot

@@ -47,15 +47,24 @@ class Sensor {
   /// the ray length (1 without noise).
   [[nodiscard]] double noiseFactor(double depth);
 
+  /// Starts a frame's noise: seeds the frame generator (xoshiro256**) from the sensor's stream,
+  /// so frames stay reproducible while each draw costs a few nanoseconds.
+  void beginFrame();
+  /// A standard normal draw from the frame generator (Marsaglia & Tsang's ziggurat: exact, one
+  /// generator call and a multiplication for ~99% of draws). Deterministic for a seed.
+  [[nodiscard]] double normal();
+
   std::shared_ptr<const World> world_;
   std::shared_ptr<const TerrainScene> scene_;
   Rng rng_;
+  std::uint64_t frame_state_[4] = {1, 2, 3, 4};
   CastMode mode_ = CastMode::Packet16;
 };
 
 /// The sensor of world.sensor().type. @param scene built from `world` when null.
+/// @param camera_stride pinhole only: cast every k-th pixel of every k-th row (1 = all).
 [[nodiscard]] std::unique_ptr<Sensor> makeSensor(
     std::shared_ptr<const World> world, std::uint64_t seed,
-    std::shared_ptr<const TerrainScene> scene = nullptr);
+    std::shared_ptr<const TerrainScene> scene = nullptr, int camera_stride = 1);
 
 }  // namespace travex::robot

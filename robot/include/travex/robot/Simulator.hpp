@@ -52,7 +52,8 @@ class Ticker {
 struct SimulatorOptions {
   double localization_noise = 0.0;      ///< [m] std of the position estimate per axis
   double localization_yaw_noise = 0.0;  ///< [rad] std of the yaw estimate
-  /// Reads localization_noise and localization_yaw_noise.
+  int camera_stride = 1;  ///< pinhole: cast every k-th pixel of every k-th row (1 = full)
+  /// Reads localization_noise, localization_yaw_noise and sim_camera_stride.
   static SimulatorOptions fromParameters(const Parameters& p);
 };
 
