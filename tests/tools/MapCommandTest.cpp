@@ -155,6 +155,30 @@ TEST(MapCommand, MapsARealFrameIntoAZUpGridAndAReadableOctree) {
   EXPECT_TRUE(color->isNodeOccupied(node));
 }
 
+// --bounds and --max-range crop; every record stays accounted for under one reason.
+TEST(MapCommand, BoundsAndRangeCropAndCountEveryRecord) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  TempDir tmp;
+  const fs::path out = tmp.path() / "map";
+  const RunResult r = travexMap({kMilk, "--pose", kPose, "--bounds", "0.5,-0.5,1.5,0.5",
+                                 "--max-range", "1.8", "--out", out.string()},
+                                tmp.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
+  const auto& rej = s["points_rejected"];
+  EXPECT_GT(rej["range"].get<std::size_t>(), 10000u);
+  EXPECT_EQ(s["points_used"].get<std::size_t>() + rej["nan"].get<std::size_t>() +
+                rej["no_return"].get<std::size_t>() + rej["range"].get<std::size_t>() +
+                rej["outlier"].get<std::size_t>(),
+            s["points_in"].get<std::size_t>());
+  // The grid lies inside the bounds: at most 20 × 20 cells of 5 cm (plus the edge cell).
+  const YAML::Node y = YAML::LoadFile((out / "grid" / "grid.yaml").string());
+  EXPECT_LE(y["size"][0].as<int>(), 21);
+  EXPECT_LE(y["size"][1].as<int>(), 21);
+  EXPECT_GE(y["origin"][0].as<double>(), 0.5 - 1e-9);
+  EXPECT_GE(y["origin"][1].as<double>(), -0.5 - 1e-9);
+}
+
 void writeFile(const fs::path& p, const std::string& bytes) {
   std::ofstream out(p, std::ios::binary);
   out << bytes;
