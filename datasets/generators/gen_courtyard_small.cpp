@@ -6,8 +6,9 @@
 // counter-clockwise. Between the bottom-right and top-right waypoints the green turf covers the
 // direct route from the right image edge to x = 3.8 m, so the fast gait is quicker round it on
 // pavement (the paper's segment 2: about 240 s for the reactive baseline, 120 s learned); the
-// top-left waypoint lies 0.3 m inside the brown turf, which cannot be avoided, so the tall gait is
-// needed there. tour2: 20 points drawn with a fixed seed among the reachable valid positions.
+// top-left waypoint lies inside the brown turf, which cannot be avoided, so the tall gait is
+// needed there (0.2 m of turf on the way in, 0.6 m on the way out). tour2: 20 points drawn with a
+// fixed seed among the reachable valid positions.
 //
 // usage: gen_courtyard_small OUT_DIR
 
@@ -28,7 +29,10 @@ int main(int argc, char** argv) {
     p.blob(red, 1.7, 1.75, 3.1, 3.15, 0.15, 0.02);
     p.line(paint, {0.3, 1.3}, {3.4, 1.3}, 0.1);
     p.blob(green, 3.8, 1.7, 6.4, 3.3, 0.35, 0.05);
-    p.blob(brown, -0.5, 3.9, 1.3, 5.5, 0.3, 0.04);
+    // Top-left waypoint (1.025, 4.225): about 0.2 m inside the turf's east edge (the way in,
+    // segment 3) and 0.6 m inside its south edge (the way out, segment 4), as the paper's learned
+    // segment times imply (112 s and 142 s; see datasets/README.md).
+    p.blob(brown, -0.5, 3.6, 1.25, 5.5, 0.3, 0.03);
 
     robot::WorldSpec s;
     s.name = "courtyard-small";
