@@ -1,0 +1,120 @@
+// travex explore / tour / experiment on the tiny world: the cli.md contract end to end.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kTiny = fs::path(TRAVEX_SOURCE_DIR) / "datasets" / "worlds" / "tiny";
+
+/// Runs `travex ARGS`, stdout and stderr to files in `dir`; returns the exit code.
+int travex(const std::string& args, const fs::path& dir, std::string* err = nullptr) {
+  fs::create_directories(dir);
+  const std::string cmd = "'" + std::string(TRAVEX_EXE) + "' " + args + " > '" +
+                          (dir / "stdout.txt").string() + "' 2> '" + (dir / "stderr.txt").string() +
+                          "'";
+  const int status = std::system(cmd.c_str());
+  if (err) {
+    std::ifstream in(dir / "stderr.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+class ExploreCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kTiny / "world.yaml")) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+    dir_ = fs::temp_directory_path() / ("travex-explore-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(ExploreCommand, SameSeedGivesIdenticalSummariesAndTheModelDrivesTours) {
+  for (const char* run : {"a", "b"})
+    ASSERT_EQ(travex("explore --world '" + kTiny.string() + "' --seed 7 --out '" +
+                         (dir_ / run).string() + "'",
+                     dir_ / (std::string(run) + "-log")),
+              0);
+  json a = readJson(dir_ / "a" / "summary.json"), b = readJson(dir_ / "b" / "summary.json");
+  for (const char* key : {"world", "method", "seed", "finished", "reason", "exploration_time_s",
+                          "path_length_m", "explored_area_m2", "goals_reached", "gait_time_s",
+                          "stuck_events", "wall_time_s", "parameters"})
+    EXPECT_TRUE(a.contains(key)) << key;
+  EXPECT_TRUE(a["finished"].get<bool>()) << a["reason"];
+  a.erase("wall_time_s");
+  b.erase("wall_time_s");
+  EXPECT_EQ(a, b);
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "map" / "octomap.ot"));
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "map" / "grid" / "grid.tif"));
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "model" / "navigation.yaml"));
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "figures" / "exploration_path.png"));
+
+  // The saved model drives the learned navigator; the baseline needs no model.
+  const std::string model = (dir_ / "a" / "model").string();
+  ASSERT_EQ(
+      travex("tour --world '" + kTiny.string() + "' --tour tour1 --navigator learned --model '" +
+                 model + "' --out '" + (dir_ / "learned").string() + "'",
+             dir_ / "learned-log"),
+      0);
+  ASSERT_EQ(
+      travex("tour --world '" + kTiny.string() + "' --tour tour1 --navigator baseline --out '" +
+                 (dir_ / "baseline").string() + "'",
+             dir_ / "baseline-log"),
+      0);
+  const json l = readJson(dir_ / "learned" / "summary.json");
+  const json base = readJson(dir_ / "baseline" / "summary.json");
+  ASSERT_TRUE(l["reached"].get<bool>());
+  ASSERT_TRUE(base["reached"].get<bool>());
+  EXPECT_EQ(l["segments_s"].size(), 2u);
+  // No tour is faster than its length over the clamped maximum speed (world-format.md).
+  for (const json* t : {&l, &base})
+    EXPECT_GE((*t)["total_s"].get<double>(),
+              (*t)["path_length_m"].get<double>() / (0.05 * (1 + 3 * 0.05)) - 1e-6);
+}
+
+TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
+  std::string err;
+  EXPECT_EQ(travex("explore --world /no/such/world --out '" + (dir_ / "x").string() + "'",
+                   dir_ / "l1", &err),
+            2);
+  EXPECT_NE(err.find("/no/such/world"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --method sideways --out '" +
+                       (dir_ / "y").string() + "'",
+                   dir_ / "l2", &err),
+            2);
+  EXPECT_NE(err.find("--method"), std::string::npos) << err;
+  EXPECT_EQ(travex("tour --world '" + kTiny.string() +
+                       "' --tour tour1 --navigator learned --out '" + (dir_ / "z").string() + "'",
+                   dir_ / "l3", &err),
+            2);
+  EXPECT_NE(err.find("--model"), std::string::npos) << err;
+  EXPECT_EQ(travex("tour --world '" + kTiny.string() + "' --tour nope --out '" +
+                       (dir_ / "w").string() + "'",
+                   dir_ / "l4", &err),
+            2);
+  EXPECT_FALSE(fs::exists(dir_ / "w" / "summary.json"));
+}
+
+}  // namespace
