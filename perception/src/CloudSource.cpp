@@ -30,12 +30,8 @@ std::string lowerExtension(const std::filesystem::path& path) {
 /// static library never drops a registration the way self-registering globals can be dropped).
 std::map<std::string, CloudSourceFactory>& formatRegistry() {
   static std::map<std::string, CloudSourceFactory> registry{
-      {".pcd", detail::openPcd},
-      {".ply", detail::openPly},
-      {".ptx", detail::openPtx},
-      {".e57", openE57},
-      {".las", openLas},
-      {".laz", openLaz},
+      {".pcd", detail::openPcd}, {".ply", detail::openPly}, {".ptx", detail::openPtx},
+      {".e57", openE57},         {".las", openLas},         {".laz", openLaz},
       {".bag", openBag},
   };
   return registry;
