@@ -55,7 +55,12 @@ std::int64_t autoIterations(int sets) {
   return 1000 + 30 * m + m * m / 5;
 }
 
-int autoTrials(int sets) { return sets <= 30 ? 2 : 3; }
+int autoTrials(int sets) {
+  // Restarts make the short runs of small instances robust; large instances need one long
+  // annealing run (at 200 sets three trials of a third ended 0.6–1.7 % worse, docs/bench/gtsp.md).
+  if (sets <= 30) return 2;
+  return sets <= 80 ? 3 : 1;
+}
 
 namespace {
 

@@ -47,7 +47,7 @@ struct GtspSolverOptions {
   int exact_max_sets = 12;
   /// Each round removes 1..r sets, r = max(2, min(max_removal, round(removal_fraction · m))).
   double removal_fraction = 0.5;
-  int max_removal = 30;
+  int max_removal = 60;
 
   /// gtsp_iterations, gtsp_time_limit and gtsp_exact_max_sets from Planning.inc.
   [[nodiscard]] static GtspSolverOptions fromParameters(const Parameters& p);
@@ -68,12 +68,13 @@ struct GtspSolution {
 /// several threads with separate calls.
 ///
 /// Alns (docs/decisions/gtsp.md): per trial a random-insertion start, then rounds of
-/// (remove 1..r sets by a random / segment / distance / worst heuristic; reinsert them by
-/// cheapest, random-order or farthest-first insertion, each at its best position and node;
-/// queue-driven local search: set relocation with node re-selection, 2-opt with exact
-/// asymmetric reversal costs, or-opt of 2–3 sets; exact node re-optimisation for the set order
-/// by a layered shortest path), heuristics chosen by adaptive weights, simulated-annealing
-/// acceptance. Complexity per round ≈ O(r·m·k + local search), m sets of k nodes.
+/// (remove 1..r sets by a random / segment / distance / worst heuristic, or a double bridge;
+/// reinsert them by cheapest, random-order or farthest-first insertion, optionally with noise,
+/// each at its best position and node next to its nearest sets; queue-driven local search: set
+/// relocation with node re-selection, 2-opt with exact asymmetric reversal costs, or-opt of 2–3
+/// sets; exact node re-optimisation for the set order by a layered shortest path), operators
+/// chosen by adaptive weights, simulated-annealing acceptance. Time per round ≈ O(r·K·k + local
+/// search) for r removed sets, K = 16 neighbour sets, k nodes per set.
 class GtspSolver {
  public:
   /// @param instance   the instance
