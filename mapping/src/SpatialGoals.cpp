@@ -266,13 +266,13 @@ void SpatialGoals::prepareRays(double radius_cells, double resolution) {
   rays_.radius_cells = radius_cells;
   rays_.resolution = resolution;
   // Depth-first pre-order (children in ray order, i.e. by angle).
-  std::vector<std::pair<int, int>> todo;  // (node, depth)
+  std::vector<std::pair<int, int>> pending;  // (node, depth)
   const auto& root_children = nodes[0].children;
   for (auto it = root_children.rbegin(); it != root_children.rend(); ++it)
-    todo.emplace_back(*it, 1);
-  while (!todo.empty()) {
-    const auto [n, d] = todo.back();
-    todo.pop_back();
+    pending.emplace_back(*it, 1);
+  while (!pending.empty()) {
+    const auto [n, d] = pending.back();
+    pending.pop_back();
     const Node& node = nodes[static_cast<std::size_t>(n)];
     rays_.dx.push_back(node.dx);
     rays_.dy.push_back(node.dy);
@@ -284,7 +284,7 @@ void SpatialGoals::prepareRays(double radius_cells, double resolution) {
                                           : std::numeric_limits<float>::quiet_NaN());
     rays_.branch.push_back(node.children.size() > 1 ? 1 : 0);
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
-      todo.emplace_back(*it, d + 1);
+      pending.emplace_back(*it, d + 1);
   }
   // Subtree extents in pre-order: parents by depth, then boxes and ends bottom-up.
   const auto n_nodes = static_cast<std::int32_t>(rays_.dx.size());
