@@ -954,7 +954,7 @@ GtspSolution GtspSolver::solve(const GtspInstance& inst, const GtspSolverOptions
   if (o.start_set >= inst.setCount() || o.start_set < -1)
     throw InvalidConfig("GTSP start_set " + std::to_string(o.start_set) + " is outside 0.." +
                         std::to_string(inst.setCount() - 1));
-  const Clock::time_point t0 = Clock::now();
+  if (inst.setCount() == 0) throw InvalidInput("GTSP instance '" + inst.name() + "' is empty");
   GtspMethod method = o.method;
   if (method == GtspMethod::Auto)
     method = inst.setCount() <= o.exact_max_sets && exactFits(inst, o.start_set) &&
@@ -975,7 +975,6 @@ GtspSolution GtspSolver::solve(const GtspInstance& inst, const GtspSolverOptions
       sol = runAlns(inst, o, warm_start);
       break;
   }
-  (void)t0;
   return sol;
 }
 

@@ -15,6 +15,7 @@
 #include "travex/planning/GtspSolver.hpp"
 
 using travex::InvalidConfig;
+using travex::InvalidInput;
 using travex::Rng;
 using namespace travex::planning;
 namespace fs = std::filesystem;
@@ -255,6 +256,7 @@ TEST(GtspSolver, RejectsBadOptions) {
   o = {};
   o.start_set = 8;
   EXPECT_THROW((void)GtspSolver().solve(inst, o), InvalidConfig);
+  EXPECT_THROW((void)GtspSolver().solve(GtspInstance()), InvalidInput);
   EXPECT_THROW((void)parseGtspMethod("lkh", "--method"), InvalidConfig);
   EXPECT_EQ(parseGtspMethod("greedy", "--method"), GtspMethod::Greedy);
 }

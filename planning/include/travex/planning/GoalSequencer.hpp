@@ -78,7 +78,9 @@ class GoalSequencer {
   ///                 +inf or NaN = no path. D(i, 0) is ignored (set to 0: open path).
   /// @param goals    the goals; a goal may list a site another goal lists too
   /// @param previous the previous plan (warm start): its goals still present, matched by id, seed
-  ///                 the first trial in their previous order; new goals are inserted cheapest
+  ///                 the first trial in their previous order (at the previous site index when
+  ///                 the goal still lists it, else its first site; node choice is re-optimised
+  ///                 anyway); new goals are inserted cheapest. Used above exact_max_goals only.
   /// @return the sequence; empty order when no goal is reachable (then dropped says why)
   /// @throws InvalidInput when D is not square, holds a negative cost, or a goal lists a site
   ///         outside 1..S or has no sites; InvalidConfig for bad options.

@@ -84,7 +84,7 @@ class GtspSolver {
   ///                   trial starts from it.
   /// @return a tour of exactly one node per set; rotated to begin at options.start_set if ≥ 0.
   /// @throws InvalidConfig for a bad option (negative budget, start_set out of range, Exact on
-  ///         an instance too large for the DP).
+  ///         an instance too large for the DP); InvalidInput for an empty instance.
   [[nodiscard]] GtspSolution solve(const GtspInstance& instance,
                                    const GtspSolverOptions& options = {},
                                    const std::optional<std::vector<int>>& warm_start = {}) const;
