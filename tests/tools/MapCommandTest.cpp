@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 #include <octomap/AbstractOcTree.h>
 #include <octomap/ColorOcTree.h>
-#include <sys/wait.h>
+#include <octomap/OcTree.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/RunTravex.hpp"
+#include "travex/mapping/GridIO.hpp"
 #include "travex/perception/CloudSource.hpp"
 
 namespace travex {
@@ -24,56 +26,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("travex-map-" + std::to_string(rd()) + "-" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
+using test::lineCount;
+using test::RunResult;
+using test::slurp;
+using test::TempDir;
+using test::writeFile;
 
- private:
-  fs::path path_;
-};
-
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-/// Runs `travex map ARGS` with stdout and stderr captured in files of `dir`.
-RunResult travexMap(const std::vector<std::string>& args, const fs::path& dir) {
-  std::string cmd = quote(TRAVEX_EXE) + " map";
-  for (const auto& a : args) cmd += " " + quote(a);
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-std::size_t lines(const std::string& s) {
-  std::size_t n = 0;
-  for (char c : s) n += c == '\n';
-  return n + (!s.empty() && s.back() != '\n');
+/// Runs `travex map ARGS`.
+RunResult travexMap(std::vector<std::string> args) {
+  args.insert(args.begin(), "map");
+  return test::runTravex(args);
 }
 
 const std::string kMilk =
@@ -83,9 +45,9 @@ const std::string kPose = "0,0,1,0.5,-0.5,0.5,-0.5";
 
 TEST(MapCommand, MapsARealFrameIntoAZUpGridAndAReadableOctree) {
   if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
-  TempDir tmp;
+  TempDir tmp("travex-map");
   const fs::path out = tmp.path() / "map";
-  const RunResult r = travexMap({kMilk, "--pose", kPose, "--out", out.string()}, tmp.path());
+  const RunResult r = travexMap({kMilk, "--pose", kPose, "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
 
   // The transformed points' z range, computed here from the file and the pose.
@@ -155,14 +117,123 @@ TEST(MapCommand, MapsARealFrameIntoAZUpGridAndAReadableOctree) {
   EXPECT_TRUE(color->isNodeOccupied(node));
 }
 
+// The exports for other tools read back and agree with summary.json and with grid/.
+TEST(MapCommand, ExportsReadBackAndMatchTheSummaryAndTheGrid) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  TempDir tmp("travex-map");
+  const fs::path out = tmp.path() / "map";
+  const RunResult r = travexMap({kMilk, "--pose", kPose, "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;  // no library chatter on success
+  const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
+  ASSERT_TRUE(s.contains("exports"));
+  const auto& ex = s["exports"];
+  const mapping::LoadedGrid grid = mapping::loadGrid(out / "grid");
+  const Layer& elevation = grid.layer("elevation");
+  const Layer& passability = grid.layer("passability");
+  const std::size_t known = s["cells_known"].get<std::size_t>();
+
+  // map.ply: a vertex element only, one vertex per known cell; PCL's reader gets the same.
+  EXPECT_EQ(ex["cloud_ply"]["file"], "map.ply");
+  EXPECT_EQ(ex["cloud_ply"]["points"].get<std::size_t>(), known);
+  const std::string ply = slurp(out / "map.ply");
+  const std::size_t end = ply.find("end_header\n");
+  ASSERT_NE(end, std::string::npos);
+  const std::string header = ply.substr(0, end);
+  EXPECT_EQ(header.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  EXPECT_EQ(header.find("camera"), std::string::npos) << header;
+  std::size_t elements = 0;
+  for (std::size_t at = header.find("\nelement "); at != std::string::npos;
+       at = header.find("\nelement ", at + 1))
+    ++elements;
+  EXPECT_EQ(elements, 1u) << header;
+  EXPECT_NE(header.find("\nelement vertex " + std::to_string(known) + "\n"), std::string::npos);
+  EXPECT_EQ(ply.size() - end - 11, known * 15);  // float x y z, uchar r g b
+  const perception::ColoredCloud cells = perception::readCloud((out / "map.ply").string());
+  ASSERT_EQ(cells.size(), known);
+  ASSERT_TRUE(cells.hasColor());
+  for (const auto& p : cells.points) {
+    const auto c = grid.geometry.cellAt(p.head<2>());
+    ASSERT_TRUE(c);
+    EXPECT_NEAR(p.z(), elevation((*c).x(), (*c).y()), 1e-5);
+  }
+
+  // map.yaml + map.pgm: map_server's keys; one pixel per cell, grey from passability.
+  const YAML::Node y = YAML::LoadFile((out / "map.yaml").string());
+  EXPECT_EQ(y["image"].as<std::string>(), "map.pgm");
+  EXPECT_EQ(y["mode"].as<std::string>(), "trinary");
+  EXPECT_DOUBLE_EQ(y["resolution"].as<double>(), 0.05);
+  EXPECT_NEAR(y["origin"][0].as<double>(), grid.geometry.origin.x(), 1e-9);
+  EXPECT_NEAR(y["origin"][1].as<double>(), grid.geometry.origin.y(), 1e-9);
+  EXPECT_DOUBLE_EQ(y["origin"][2].as<double>(), 0.0);
+  EXPECT_EQ(y["negate"].as<int>(), 0);
+  EXPECT_DOUBLE_EQ(y["occupied_thresh"].as<double>(), 0.65);
+  EXPECT_DOUBLE_EQ(y["free_thresh"].as<double>(), 0.196);
+  const std::string pgm = slurp(out / "map.pgm");
+  std::istringstream in(pgm);
+  std::string magic, comment;
+  int w = 0, h = 0, maxval = 0;
+  in >> magic >> std::ws;
+  if (in.peek() == '#') std::getline(in, comment);
+  in >> w >> h >> maxval;
+  in.get();
+  EXPECT_EQ(magic, "P5");
+  ASSERT_EQ(w, grid.geometry.width);
+  ASSERT_EQ(h, grid.geometry.height);
+  EXPECT_EQ(maxval, 255);
+  const std::string px = pgm.substr(static_cast<std::size_t>(in.tellg()));
+  ASSERT_EQ(px.size(), static_cast<std::size_t>(w) * h);
+  std::size_t free = 0, occupied = 0, unknown = 0;
+  for (int row = 0; row < h; ++row)
+    for (int ix = 0; ix < w; ++ix) {
+      const float pi = passability(ix, h - 1 - row);
+      const int grey = static_cast<unsigned char>(px[static_cast<std::size_t>(row) * w + ix]);
+      const int want = std::isnan(pi) ? 205 : pi == 1.0f ? 254 : 0;
+      ASSERT_EQ(grey, want) << "pixel " << ix << "," << row;
+      free += grey == 254;
+      occupied += grey == 0;
+      unknown += grey == 205;
+    }
+  EXPECT_EQ(free + occupied, known);
+  EXPECT_GT(free, 0u);
+  EXPECT_GT(occupied, 0u);
+  EXPECT_EQ(ex["map_server"]["free"].get<std::size_t>(), free);
+  EXPECT_EQ(ex["map_server"]["occupied"].get<std::size_t>(), occupied);
+  EXPECT_EQ(ex["map_server"]["unknown"].get<std::size_t>(), unknown);
+  EXPECT_NEAR(static_cast<double>(free) / known, s["passable_fraction"].get<double>(), 1e-12);
+
+  // octomap.bt: an occupancy OcTree with the colour octree's structure and occupied leaves.
+  octomap::OcTree bt(0.1);
+  ASSERT_TRUE(bt.readBinary((out / "octomap.bt").string()));
+  EXPECT_DOUBLE_EQ(bt.getResolution(), 0.05);
+  EXPECT_EQ(bt.size(), s["octree_nodes"].get<std::size_t>());
+  EXPECT_EQ(ex["octomap_bt"]["nodes"].get<std::size_t>(), bt.size());
+  std::unique_ptr<octomap::AbstractOcTree> ot(
+      octomap::AbstractOcTree::read((out / "octomap.ot").string()));
+  auto* color = dynamic_cast<octomap::ColorOcTree*>(ot.get());
+  ASSERT_NE(color, nullptr);
+  std::size_t occ_bt = 0, occ_ot = 0;
+  for (auto it = bt.begin_leafs(), e = bt.end_leafs(); it != e; ++it) {
+    const bool occ = bt.isNodeOccupied(*it);
+    occ_bt += occ;
+    const octomap::ColorOcTreeNode* n = color->search(it.getKey(), it.getDepth());
+    ASSERT_NE(n, nullptr);
+    EXPECT_EQ(color->isNodeOccupied(n), occ);
+  }
+  for (auto it = color->begin_leafs(), e = color->end_leafs(); it != e; ++it)
+    occ_ot += color->isNodeOccupied(*it);
+  EXPECT_EQ(occ_bt, occ_ot);
+  EXPECT_EQ(ex["octomap_bt"]["occupied_leaves"].get<std::size_t>(), occ_bt);
+  EXPECT_GT(occ_bt, 100u);
+}
+
 // --bounds and --max-range crop; every record stays accounted for under one reason.
 TEST(MapCommand, BoundsAndRangeCropAndCountEveryRecord) {
   if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
-  TempDir tmp;
+  TempDir tmp("travex-map");
   const fs::path out = tmp.path() / "map";
   const RunResult r = travexMap({kMilk, "--pose", kPose, "--bounds", "0.5,-0.5,1.5,0.5",
-                                 "--max-range", "1.8", "--out", out.string()},
-                                tmp.path());
+                                 "--max-range", "1.8", "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
   const auto& rej = s["points_rejected"];
@@ -177,11 +248,6 @@ TEST(MapCommand, BoundsAndRangeCropAndCountEveryRecord) {
   EXPECT_LE(y["size"][1].as<int>(), 21);
   EXPECT_GE(y["origin"][0].as<double>(), 0.5 - 1e-9);
   EXPECT_GE(y["origin"][1].as<double>(), -0.5 - 1e-9);
-}
-
-void writeFile(const fs::path& p, const std::string& bytes) {
-  std::ofstream out(p, std::ios::binary);
-  out << bytes;
 }
 
 std::string pcd(const std::string& body, int n, const std::string& data = "ascii") {
@@ -204,15 +270,15 @@ void expectRefused(const std::vector<std::string>& args, const std::string& need
   std::vector<std::string> all = args;
   all.push_back("--out");
   all.push_back(out.string());
-  const RunResult r = travexMap(all, tmp);
+  const RunResult r = travexMap(all);
   EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_EQ(lineCount(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
   EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << "outputs left in " << out;
 }
 
 TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
-  TempDir tmp;
+  TempDir tmp("travex-map");
   const fs::path d = tmp.path();
   const std::string ply_head =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
@@ -262,14 +328,14 @@ TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
 }
 
 TEST(MapCommand, GridsBeyondMaxCellsAreRefusedUpFront) {
-  TempDir tmp;
+  TempDir tmp("travex-map");
   const fs::path d = tmp.path();
   // Two points 1 km apart: 2·10⁴ × 1 cells at 5 cm, fine; at 1 mm, 10⁶ × 1 would pass too, so
   // spread in y as well: 1 km × 1 km at 5 cm = 4·10⁸ cells.
   writeFile(d / "wide.pcd", pcd("0 0 0\n1000 1000 0\n", 2));
   expectRefused({(d / "wide.pcd").string()}, "--cell-size", d);
   const RunResult ok =
-      travexMap({(d / "wide.pcd").string(), "--cell-size", "1", "--out", (d / "ok").string()}, d);
+      travexMap({(d / "wide.pcd").string(), "--cell-size", "1", "--out", (d / "ok").string()});
   EXPECT_EQ(ok.code, 0) << ok.err;
   expectRefused({(d / "wide.pcd").string(), "--cell-size", "1", "--max-cells", "1000"},
                 "--max-cells", d);
@@ -280,14 +346,13 @@ TEST(MapCommand, GeoreferencedPtxGetsALocalOrigin) {
   const std::string ptx =
       std::string(TRAVEX_SHARED_DATA) + "/ptx_samples/multiple-and-transform.ptx";
   if (!fs::exists(ptx)) GTEST_SKIP() << "test data missing: " << ptx;
-  TempDir tmp;
+  TempDir tmp("travex-map");
   const fs::path out = tmp.path() / "map";
   // Scan 1's recorded origin (600000, 800000, 400) lies ~60 km from its points, beyond the
   // octree's reach: refused with a remedy, then mapped with a ray origin over the points.
   expectRefused({ptx, "--cell-size", "1"}, "--sensor-origin", tmp.path());
   const RunResult r = travexMap(
-      {ptx, "--cell-size", "1", "--sensor-origin", "636900,849050,460", "--out", out.string()},
-      tmp.path());
+      {ptx, "--cell-size", "1", "--sensor-origin", "636900,849050,460", "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(s["points_in"].get<int>(), 8);

@@ -15,6 +15,7 @@
 #include "Common.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/mapping/GridIO.hpp"
+#include "travex/mapping/MapExport.hpp"
 #include "travex/mapping/Mapper.hpp"
 #include "travex/mapping/Render.hpp"
 #include "travex/perception/BagReader.hpp"
@@ -164,6 +165,12 @@ class MapCommand : public Command {
     // PNGs of at least ~512 px on their long side, one cell up to 8×8 px.
     const int scale = std::clamp(512 / std::max(geometry.width, geometry.height), 1, 8);
     mapping::writeGridPngs(mapper.grid(), out, mapper.obstacleRoughness(), scale);
+    // Exports for other tools (docs/decisions/formats.md): the grid's cloud as PLY, passability
+    // as a ROS map_server map, the octree as an occupancy-only .bt.
+    const Eigen::Vector3d origin3(local_origin.x(), local_origin.y(), 0.0);
+    const auto ply = mapping::writeGridPly(mapper.grid(), out / "map.ply", origin3);
+    const auto pgm = mapping::writeMapServerMap(mapper.grid(), out / "map.yaml", origin3);
+    const auto bt = mapping::writeOccupancyBt(*mapper.octree(), out / "octomap.bt");
 
     const auto& grid = mapper.grid();
     const Layer& elevation = grid.elevation();
@@ -200,6 +207,19 @@ class MapCommand : public Command {
     j["noise_model"] = model_used;
     j["grid"] = {{"origin", {geometry.origin.x(), geometry.origin.y()}},
                  {"size", {geometry.width, geometry.height}}};
+    j["exports"] = {
+        {"octomap_ot", {{"file", "octomap.ot"}, {"nodes", mapper.octree()->nodeCount()}}},
+        {"octomap_bt",
+         {{"file", "octomap.bt"}, {"nodes", bt.nodes}, {"occupied_leaves", bt.occupied_leaves}}},
+        {"cloud_ply",
+         {{"file", "map.ply"}, {"points", ply.points}, {"uncolored_points", ply.uncolored}}},
+        {"map_server",
+         {{"yaml", "map.yaml"},
+          {"image", "map.pgm"},
+          {"size", {pgm.width, pgm.height}},
+          {"free", pgm.free},
+          {"occupied", pgm.occupied},
+          {"unknown", pgm.unknown}}}};
     j["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     writeSummary(out, j, params);
     std::cout << "travex map: " << known << " cells known (" << j["area_known_m2"].get<double>()
