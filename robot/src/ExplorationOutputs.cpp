@@ -9,6 +9,7 @@
 #include "travex/mapping/GridIO.hpp"
 #include "travex/mapping/Render.hpp"
 #include "travex/robot/Figures.hpp"
+#include "travex/robot/MapEvaluation.hpp"
 
 namespace travex::robot {
 
@@ -113,6 +114,15 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
     csv << 0.5 * static_cast<double>(i) << "," << tr[i].first.x() << "," << tr[i].first.y() << ","
         << models.gaitNames()[static_cast<std::size_t>(tr[i].second)] << "\n";
   writeTextAtomically(out / "path.csv", csv.str());
+
+  // evaluation/: the final map against the world it explored (cli.md `travex evaluate`), with
+  // the learned model's per-gait costs against the true ones.
+  const MapEvaluation ev =
+      evaluateAgainstWorld(mapping::MapLayers::fromGrid(grid), explorer.world(),
+                           explorer.parameters().get("obstacle_roughness"), &nav, "model");
+  writeEvaluation(ev, out / "evaluation",
+                  {{"map", "map"}, {"against", "world"}, {"world", explorer.world().name()}}, s,
+                  &explorer.parameters());
 }
 
 }  // namespace travex::robot

@@ -1,0 +1,57 @@
+#pragma once
+// Recorded clouds gridded into an ElevationGrid with the elevation rules of `travex map` (the
+// same reader, frame filter, noise models and Kalman elevation filter), without the octree:
+// what `travex evaluate --reference` and `travex world --from` build from real scans.
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "travex/core/Grid.hpp"
+#include "travex/core/Parameters.hpp"
+#include "travex/mapping/ElevationGrid.hpp"
+
+namespace travex::mapping {
+
+struct CloudGridOptions {
+  double cell_size = 0.05;  ///< [m] d_ν
+  /// `--pose`: T_map_sensor replacing each input's own pose (as `travex map --pose`).
+  std::optional<Eigen::Affine3d> pose;
+  std::optional<Position3> sensor_origin;  ///< `--sensor-origin` [m], unshifted map frame
+  /// A further transform of the gridded points into the output frame (`evaluate --transform`):
+  /// p_out = T·(p_map + input local origin) − output_origin.
+  std::optional<Eigen::Affine3d> transform;
+  /// [m] local origin of the output frame (e.g. the evaluated map's); none = the inputs' own
+  /// (cli.md's rule: shifted when a coordinate exceeds 10⁴ m).
+  std::optional<Eigen::Vector3d> output_origin;
+  /// [m] crop in the output frame (`--bounds`); none = everything.
+  std::optional<Eigen::AlignedBox2d> bounds;
+  /// [m] cell edges lie at lattice_origin + k·cell_size (to share another grid's cells); none =
+  /// at multiples of cell_size, as `travex map` places them.
+  std::optional<Position2> lattice_origin;
+  double max_range = 0.0;            ///< [m] drop points farther from the sensor; 0 = keep all
+  double max_cells = 2e7;            ///< refuse larger grids (`--max-cells`)
+  std::string noise_model = "auto";  ///< auto | depth | constant, as `travex map --noise-model`
+  bool progress = false;
+};
+
+struct GriddedClouds {
+  ElevationGrid grid;                                      ///< passability and descriptors done
+  Eigen::Vector3d local_origin = Eigen::Vector3d::Zero();  ///< [m] of the output frame
+  std::size_t records = 0;                                 ///< records read (points_in)
+  std::size_t points_used = 0;                             ///< records that survived the filters
+  std::size_t points_in_grid = 0;                          ///< points fused into the grid
+};
+
+/// Reads, filters and grids `paths` (every input validated before anything is fused).
+/// @param params elevation filter, obstacle_roughness, hist_radius, scan_variance, the frame
+///        filter parameters and scanning_duration, as `travex map` uses them
+/// @throws InvalidInput naming the file (missing, unreadable, no point inside the crop);
+///         InvalidConfig naming --bounds / --max-cells when the grid would be empty or too big.
+[[nodiscard]] GriddedClouds gridClouds(const std::vector<std::filesystem::path>& paths,
+                                       const Parameters& params, const CloudGridOptions& options);
+
+}  // namespace travex::mapping

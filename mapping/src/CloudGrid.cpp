@@ -1,0 +1,114 @@
+#include "travex/mapping/CloudGrid.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "travex/core/Error.hpp"
+#include "travex/mapping/Mapper.hpp"
+#include "travex/perception/CloudInputs.hpp"
+#include "travex/perception/NoiseModel.hpp"
+
+namespace travex::mapping {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& params,
+                         const CloudGridOptions& options) {
+  const double res = options.cell_size;
+  if (!(res > 0.0) || !std::isfinite(res))
+    throw InvalidConfig("--resolution: the cell size must be a positive number of metres");
+  if (paths.empty()) throw InvalidInput("no input cloud given");
+  perception::CloudInputs::Options in;
+  in.cell_size = res;
+  in.progress = options.progress;
+  in.scan_period = 2.0 * params.get("scanning_duration") + 1.0;  // as `travex map`
+  in.filter = perception::FrameFilter::Options::fromParameters(params);
+  in.filter.max_range = options.max_range;
+  in.pose = options.pose;
+  in.sensor_origin = options.sensor_origin;
+  perception::CloudInputs inputs(paths, in);
+
+  // The output frame: p_out = T·(p + lo_in) − lo_out.
+  const Eigen::Vector3d lo_in = inputs.localOrigin();
+  const Eigen::Vector3d lo_out = options.output_origin ? *options.output_origin : lo_in;
+  Eigen::Affine3d T_out_in = Eigen::Affine3d::Identity();
+  if (options.transform) T_out_in = *options.transform;
+  T_out_in = Eigen::Translation3d(-lo_out) * T_out_in * Eigen::Translation3d(lo_in);
+  const bool moved = options.transform.has_value() || (lo_out - lo_in).norm() > 0.0;
+
+  // Grid geometry: the transformed bounding box of the inputs, cropped, on the lattice.
+  const Eigen::AlignedBox3d& b = inputs.bounds();
+  Eigen::AlignedBox2d xy;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d corner =
+        T_out_in * b.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k));
+    xy.extend(corner.head<2>());
+  }
+  if (options.bounds) {
+    const Eigen::AlignedBox2d data = xy;
+    xy = xy.intersection(*options.bounds);
+    if (xy.isEmpty())
+      throw InvalidConfig("--bounds: no input point lies inside " + fmt(options.bounds->min().x()) +
+                          "," + fmt(options.bounds->min().y()) + "," +
+                          fmt(options.bounds->max().x()) + "," + fmt(options.bounds->max().y()) +
+                          " (the inputs span x " + fmt(data.min().x()) + "…" + fmt(data.max().x()) +
+                          ", y " + fmt(data.min().y()) + "…" + fmt(data.max().y()) + ")");
+  }
+  const Position2 lattice = options.lattice_origin ? *options.lattice_origin : Position2::Zero();
+  const double ix0 = std::floor((xy.min().x() - lattice.x()) / res);
+  const double iy0 = std::floor((xy.min().y() - lattice.y()) / res);
+  const double ix1 = std::floor((xy.max().x() - lattice.x()) / res);
+  const double iy1 = std::floor((xy.max().y() - lattice.y()) / res);
+  const double w = ix1 - ix0 + 1.0, h = iy1 - iy0 + 1.0;
+  if (w * h > options.max_cells)
+    throw InvalidConfig("--max-cells: the grid would have " + fmt(w) + " x " + fmt(h) + " = " +
+                        fmt(w * h) + " cells, more than " + fmt(options.max_cells) +
+                        "; use a larger --resolution or --bounds");
+  GridGeometry g;
+  g.resolution = res;
+  g.origin = lattice + res * Position2(ix0, iy0);
+  g.width = static_cast<int>(w);
+  g.height = static_cast<int>(h);
+
+  // Second pass: the same noise models and elevation filter as `travex map`.
+  const perception::DepthNoiseModel depth_model;
+  const perception::ConstantVarianceModel scan_model =
+      perception::ConstantVarianceModel::fromParameters(params);
+  Mapper mapper(g, params, /*with_octree=*/false);
+  GriddedClouds out{mapper.grid(), lo_out, inputs.records(), 0, 0};
+  const double ray_range = options.max_range > 0.0 ? options.max_range : -1.0;
+  inputs.forEachFrame([&](perception::FilteredFrame& frame, const perception::FrameInfo& info) {
+    out.points_used += frame.used;
+    if (frame.cloud.empty()) return;
+    const bool depth =
+        options.noise_model == "depth" || (options.noise_model == "auto" && info.organized);
+    const perception::NoiseModel& model =
+        depth ? static_cast<const perception::NoiseModel&>(depth_model) : scan_model;
+    const std::vector<float> variances =
+        perception::heightVariances(frame.cloud, frame.cloud.T_frame_sensor, model);
+    if (moved) {
+      for (auto& p : frame.cloud.points) p = T_out_in * p;
+      frame.cloud.sensor_origin = T_out_in * frame.cloud.sensor_origin;
+      frame.cloud.T_frame_sensor = T_out_in * frame.cloud.T_frame_sensor;
+    }
+    out.points_in_grid += mapper.integrate(frame.cloud, variances, ray_range);
+  });
+  if (out.points_in_grid == 0)
+    throw InvalidInput(paths.front().string() + ": no point left inside the grid" +
+                       (options.bounds ? " (--bounds)" : ""));
+  mapper.finish();
+  out.grid = mapper.grid();
+  return out;
+}
+
+}  // namespace travex::mapping

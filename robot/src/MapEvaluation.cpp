@@ -1,0 +1,159 @@
+#include "travex/robot/MapEvaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "travex/core/AtomicFile.hpp"
+#include "travex/core/Error.hpp"
+
+namespace travex::robot {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+mapping::ReferenceLayers worldReference(const World& world) {
+  mapping::ReferenceLayers r;
+  r.name = world.folder().empty() ? world.name() : world.folder().string();
+  r.geometry = world.geometry();
+  r.elevation = world.elevation();
+  const GridGeometry& g = r.geometry;
+  r.color_r = g.makeLayer();
+  r.color_g = g.makeLayer();
+  r.color_b = g.makeLayer();
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const Rgb8 c = world.color(ix, iy);
+      r.color_r(ix, iy) = c.r;
+      r.color_g(ix, iy) = c.g;
+      r.color_b(ix, iy) = c.b;
+    }
+  r.passability = world.passability();
+  const Bounds& b = world.bounds();
+  r.footprint_box =
+      Eigen::AlignedBox2d(Eigen::Vector2d(b.xmin, b.ymin), Eigen::Vector2d(b.xmax, b.ymax));
+  return r;
+}
+
+std::vector<CostAgreement> compareCosts(const NavigationModel& model, const World& world,
+                                        const std::string& model_source) {
+  const GridGeometry& mg = model.geometry;
+  const GridGeometry& wg = world.geometry();
+  const auto& terrains = world.terrains();
+  // The world terrain (index) under each model cell's centre, -1 outside the world.
+  std::vector<int> terrain_of(static_cast<std::size_t>(mg.size()), -1);
+  bool any = false;
+  for (int iy = 0; iy < mg.height; ++iy)
+    for (int ix = 0; ix < mg.width; ++ix)
+      if (const auto c = wg.cellAt(mg.center(ix, iy))) {
+        terrain_of[static_cast<std::size_t>(mg.linear(ix, iy))] =
+            world.terrainIndex()(c->x(), c->y());
+        any = true;
+      }
+  if (!any)
+    throw InvalidInput(model_source + ": the model's grid does not overlap the world " +
+                       world.name());
+
+  std::vector<CostAgreement> out;
+  for (std::size_t g = 0; g < world.gaits().size(); ++g) {
+    const Gait& gait = world.gaits()[g];
+    const auto it = std::find(model.gaits.begin(), model.gaits.end(), gait.name);
+    if (it == model.gaits.end())
+      throw InvalidInput(model_source + ": the model has no cost layer for the world's gait '" +
+                         gait.name + "'");
+    const Layer& cost = model.gait_costs[static_cast<std::size_t>(it - model.gaits.begin())];
+    CostAgreement a;
+    a.gait = gait.name;
+    std::vector<std::vector<double>> values(terrains.size());
+    for (int i = 0; i < mg.size(); ++i) {
+      const int t = terrain_of[static_cast<std::size_t>(i)];
+      const float v = cost.data()[i];
+      if (t >= 0 && std::isfinite(v)) values[static_cast<std::size_t>(t)].push_back(v);
+    }
+    for (std::size_t t = 0; t < terrains.size(); ++t) {
+      TerrainCostAgreement tc;
+      tc.id = terrains[t].id;
+      tc.name = terrains[t].name;
+      auto& v = values[t];
+      tc.cells = v.size();
+      tc.model_median = std::numeric_limits<double>::quiet_NaN();
+      if (!v.empty()) {
+        // Median: the mean of the two middle values for an even count.
+        std::sort(v.begin(), v.end());
+        const std::size_t n = v.size();
+        tc.model_median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+      }
+      const double speed = gait.max_speed * terrains[t].speed[g];
+      tc.true_relative = speed > 0 ? 1.0 / speed : std::numeric_limits<double>::infinity();
+      a.terrains.push_back(tc);
+    }
+    // Kendall's τ over terrains the model has a cost for; the scaled ratio over those the gait
+    // can also walk (an unwalkable terrain's true cost is infinite, its model cost capped).
+    std::vector<double> m, tr;
+    double m_min = std::numeric_limits<double>::infinity(), t_min = m_min;
+    for (const auto& tc : a.terrains) {
+      if (!std::isfinite(tc.model_median)) continue;
+      m.push_back(tc.model_median);
+      tr.push_back(tc.true_relative);
+      if (std::isfinite(tc.true_relative)) {
+        m_min = std::min(m_min, tc.model_median);
+        t_min = std::min(t_min, tc.true_relative);
+      }
+    }
+    const double tau = mapping::kendallTau(m, tr);
+    if (std::isfinite(tau)) a.rank_agreement = tau;
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      if (!std::isfinite(tr[k]) || !(m[k] > 0) || !(m_min > 0)) continue;
+      sum += std::abs(std::log((m[k] / m_min) / (tr[k] / t_min)));
+      ++n;
+    }
+    if (n > 0) a.ratio_error = sum / n;
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+MapEvaluation evaluateAgainstWorld(const mapping::MapLayers& map, const World& world,
+                                   double obstacle_roughness, const NavigationModel* model,
+                                   const std::string& model_source) {
+  mapping::ComparisonOptions o;
+  o.obstacle_roughness = obstacle_roughness;
+  MapEvaluation e;
+  e.comparison = mapping::compareMaps(map, worldReference(world), o);
+  if (model) e.cost = compareCosts(*model, world, model_source);
+  return e;
+}
+
+json costJson(const std::vector<CostAgreement>& cost) {
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json j = json::object();
+  for (const auto& a : cost) {
+    json t = json::object();
+    for (const auto& tc : a.terrains)
+      t[tc.name] = {{"id", tc.id},
+                    {"cells", tc.cells},
+                    {"model_median", num(tc.model_median)},
+                    {"true_relative", num(tc.true_relative)}};
+    j[a.gait] = {{"rank_agreement", opt(a.rank_agreement)},
+                 {"ratio_error", opt(a.ratio_error)},
+                 {"terrains", t}};
+  }
+  return j;
+}
+
+json writeEvaluation(const MapEvaluation& evaluation, const fs::path& dir, json head, int scale,
+                     const Parameters* params) {
+  const double range = mapping::writeComparisonPngs(evaluation.comparison, dir, 0.0, scale);
+  json j = std::move(head);
+  j.update(mapping::comparisonJson(evaluation.comparison));
+  if (!evaluation.cost.empty()) j["cost"] = costJson(evaluation.cost);
+  j["elevation_error_png_range_m"] = range;
+  if (params) j["parameters"] = params->toJson();
+  writeTextAtomically(dir / "summary.json", j.dump(2) + "\n");
+  return j;
+}
+
+}  // namespace travex::robot

@@ -1,0 +1,169 @@
+// travex evaluate end to end: a tiny exploration's map against its world, a real cloud against
+// itself shifted by a known transform, and bad input.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "RunTravex.hpp"
+
+namespace travex {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using test::runTravex;
+
+const fs::path kTiny = fs::path(TRAVEX_SOURCE_DIR) / "datasets" / "worlds" / "tiny";
+const std::string kCloud = std::string(TRAVEX_SHARED_DATA) + "/pcl_rgbd/colored_cloud.pcd";
+const std::string kMilk =
+    std::string(TRAVEX_SHARED_DATA) + "/pcl_rgbd/milk_cartoon_all_small_clorox.pcd";
+
+json readJson(const fs::path& p) { return json::parse(test::slurp(p)); }
+
+TEST(EvaluateCommand, AnExploredMapAgainstItsWorldAndModel) {
+  if (!fs::exists(kTiny / "world.yaml")) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  test::TempDir tmp;
+  const std::string ex = tmp.file("explore"), ev = tmp.file("evaluate");
+  auto r = runTravex({"explore", "--world", kTiny.string(), "--seed", "3", "--out", ex});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = runTravex({"evaluate", "--map", ex + "/map", "--world", kTiny.string(), "--model",
+                 ex + "/model", "--out", ev});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = readJson(fs::path(ev) / "summary.json");
+  for (const char* key :
+       {"map", "against", "resolution", "coverage", "overlap_cells", "elevation_error",
+        "passability", "color_error_mean", "cost", "resampling", "parameters"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  for (const char* key : {"mean", "rmse", "p95"}) EXPECT_TRUE(s["elevation_error"].contains(key));
+  for (const char* key : {"tp", "fp", "tn", "fn", "precision", "recall"})
+    EXPECT_TRUE(s["passability"].contains(key)) << key;
+  for (const char* gait : {"fast", "tall"}) {
+    EXPECT_TRUE(s["cost"][gait].contains("rank_agreement")) << gait;
+    EXPECT_TRUE(s["cost"][gait].contains("ratio_error")) << gait;
+  }
+  EXPECT_EQ(s["against"], "world");
+  EXPECT_EQ(s["resampling"], "nearest");
+  EXPECT_DOUBLE_EQ(s["resolution"].get<double>(), 0.05);
+  EXPECT_LT(s["elevation_error"]["rmse"].get<double>(), 0.02);
+  EXPECT_GT(s["coverage"].get<double>(), 0.5);
+  for (const char* png :
+       {"elevation_error.png", "passability_disagreement.png", "unknown_cells.png"})
+    EXPECT_TRUE(fs::exists(fs::path(ev) / png)) << png;
+
+  // explore wrote the same figures for its own final map.
+  const json own = readJson(fs::path(ex) / "evaluation" / "summary.json");
+  EXPECT_EQ(own["coverage"], s["coverage"]);
+  EXPECT_EQ(own["elevation_error"], s["elevation_error"]);
+  EXPECT_EQ(own["passability"], s["passability"]);
+  EXPECT_EQ(own["cost"], s["cost"]);
+  // explored_area_m2 of explore is the covered area.
+  const json es = readJson(fs::path(ex) / "summary.json");
+  EXPECT_NEAR(s["covered_cells"].get<double>() * 0.0025, es["explored_area_m2"].get<double>(),
+              1e-9);
+}
+
+TEST(EvaluateCommand, AMapAtACoarserResolutionIsComparedByTheMean) {
+  if (!fs::exists(kTiny / "world.yaml")) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  test::TempDir tmp;
+  const std::string ex = tmp.file("explore"), ev = tmp.file("evaluate");
+  auto r = runTravex({"explore", "--world", kTiny.string(), "--set", "cell_size=0.1", "--out", ex});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = runTravex({"evaluate", "--map", ex + "/map", "--world", kTiny.string(), "--out", ev});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = readJson(fs::path(ev) / "summary.json");
+  EXPECT_EQ(s["resampling"], "mean");
+  EXPECT_DOUBLE_EQ(s["resolution"].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(s["reference_resolution"].get<double>(), 0.05);
+  EXPECT_LT(s["elevation_error"]["rmse"].get<double>(), 0.02);
+  EXPECT_FALSE(s.contains("cost"));
+}
+
+TEST(EvaluateCommand, AShiftedReferenceGivesTheShiftAsBias) {
+  if (!fs::exists(kCloud)) GTEST_SKIP() << "test data missing: " << kCloud;
+  test::TempDir tmp;
+  const std::string map = tmp.file("map");
+  auto r = runTravex({"map", kCloud, "--out", map});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The same cloud as reference: gridded by the same rules on the same cells, so it is the map.
+  r = runTravex({"evaluate", "--map", map, "--reference", kCloud, "--out", tmp.file("same")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json same = readJson(tmp.path() / "same" / "summary.json");
+  EXPECT_EQ(same["against"], "reference");
+  EXPECT_DOUBLE_EQ(same["coverage"].get<double>(), 1.0);
+  EXPECT_LT(same["elevation_error"]["rmse"].get<double>(), 1e-6);
+  EXPECT_GT(same["overlap_cells"].get<int>(), 20);
+  // Raised by 0.1 m: map − reference = −0.1 m on every compared cell.
+  r = runTravex({"evaluate", "--map", map, "--reference", kCloud, "--transform", "0,0,0.1,1,0,0,0",
+                 "--out", tmp.file("up")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json up = readJson(tmp.path() / "up" / "summary.json");
+  EXPECT_NEAR(up["elevation_error"]["mean"].get<double>(), -0.1, 1e-5);
+  EXPECT_NEAR(up["elevation_error"]["rmse"].get<double>(), 0.1, 1e-5);
+  EXPECT_NEAR(up["elevation_error"]["p95"].get<double>(), 0.1, 1e-5);
+  // Moved 1 km east: no overlap, exit 2 with one line.
+  r = runTravex({"evaluate", "--map", map, "--reference", kCloud, "--transform", "1000,0,0,1,0,0,0",
+                 "--out", tmp.file("far")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("do not overlap"), std::string::npos) << r.err;
+  EXPECT_EQ(test::lineCount(r.err), 1u) << r.err;
+  EXPECT_FALSE(fs::exists(tmp.path() / "far" / "summary.json"));
+}
+
+TEST(EvaluateCommand, ARealFrameAgainstItselfRaisedGivesTheRaiseAsBias) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  test::TempDir tmp;
+  // Optical frame → z-up map 1 m high (as MapCommandTest); the reference gets the same pose
+  // through --transform, then 0.05 m higher. The depth noise model sees the reference in its
+  // own (camera) frame, so the two are not identical: the raise shows as the difference of biases.
+  const std::string pose = "0,0,1,0.5,-0.5,0.5,-0.5", raised = "0,0,1.05,0.5,-0.5,0.5,-0.5";
+  const std::string map = tmp.file("map");
+  auto r = runTravex({"map", kMilk, "--pose", pose, "--out", map});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = runTravex({"evaluate", "--map", map, "--reference", kMilk, "--transform", pose, "--out",
+                 tmp.file("a")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = runTravex({"evaluate", "--map", map, "--reference", kMilk, "--transform", raised, "--out",
+                 tmp.file("b")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json a = readJson(tmp.path() / "a" / "summary.json");
+  const json b = readJson(tmp.path() / "b" / "summary.json");
+  EXPECT_LT(a["elevation_error"]["rmse"].get<double>(), 0.02);
+  EXPECT_GT(a["elevation_error"]["cells"].get<int>(), 500);
+  EXPECT_NEAR(
+      b["elevation_error"]["mean"].get<double>() - a["elevation_error"]["mean"].get<double>(),
+      -0.05, 1e-4);
+}
+
+TEST(EvaluateCommand, BadInputIsExitTwoWithOneLine) {
+  test::TempDir tmp;
+  const std::string out = tmp.file("out");
+  struct Case {
+    std::vector<std::string> args;
+    std::string mentions;
+  };
+  const std::vector<Case> cases = {
+      {{"evaluate", "--map", "/no/such/map", "--world", kTiny.string(), "--out", out}, "--map"},
+      {{"evaluate", "--map", tmp.path().string(), "--world", kTiny.string(), "--out", out},
+       "--map"},
+      {{"evaluate", "--map", tmp.path().string(), "--out", out}, "--reference"},
+      {{"evaluate", "--map", tmp.path().string(), "--reference", kCloud, "--model", "m", "--out",
+        out},
+       "--model"},
+      {{"evaluate", "--map", tmp.path().string(), "--reference", kCloud, "--transform", "1,2,3",
+        "--out", out},
+       "--transform"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTravex(c.args);
+    EXPECT_EQ(r.code, 2) << c.args[2] << ": " << r.err;
+    EXPECT_NE(r.err.find(c.mentions), std::string::npos) << r.err;
+    EXPECT_EQ(test::lineCount(r.err), 1u) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(fs::path(out) / "summary.json"));
+}
+
+}  // namespace
+}  // namespace travex

@@ -1,0 +1,166 @@
+// travex evaluate --map DIR (--world DIR | --reference CLOUD...): offline map quality, exactly as
+// cli.md's `travex evaluate` section says. Every input is read and validated before anything
+// is written; each output file is written atomically.
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "Command.hpp"
+#include "Common.hpp"
+#include "PoseFlag.hpp"
+#include "WorldParams.hpp"
+#include "travex/core/Error.hpp"
+#include "travex/mapping/CloudGrid.hpp"
+#include "travex/mapping/GridIO.hpp"
+#include "travex/mapping/MapComparison.hpp"
+#include "travex/robot/MapEvaluation.hpp"
+#include "travex/robot/Tour.hpp"
+
+namespace travex::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// The grid/ folder of a map folder (`travex map` / `travex explore` output), or DIR itself
+/// when it is a grid/ folder. @throws InvalidInput naming --map.
+fs::path gridFolder(const std::string& dir) {
+  const fs::path d(dir);
+  if (fs::exists(d / "grid" / "grid.yaml")) return d / "grid";
+  if (fs::exists(d / "grid.yaml")) return d;
+  if (!fs::exists(d)) throw InvalidInput("--map " + dir + ": no such folder");
+  throw InvalidInput("--map " + dir +
+                     ": no map here (expected grid/grid.yaml, as travex map and travex explore "
+                     "write it)");
+}
+
+class EvaluateCommand : public Command {
+ public:
+  std::string name() const override { return "evaluate"; }
+  std::string description() const override {
+    return "Offline map quality against a world's ground truth or a reference scan (coverage, "
+           "elevation error, passability, colour, learned costs)";
+  }
+
+  void configure(CLI::App& app) override {
+    app.add_option("--map", map_, "map folder (travex map / explore output, or its grid/)")
+        ->required();
+    auto* w = app.add_option("--world", world_, "world folder: compare with its ground truth");
+    auto* r = app.add_option("--reference", references_,
+                             "reference clouds (e.g. a terrestrial scan), gridded at the map's "
+                             "cells with the rules of travex map");
+    w->excludes(r);
+    app.add_option("--model", model_,
+                   "learned model folder (an explore run's model/): per-gait cost agreement; "
+                   "needs --world");
+    app.add_option("--transform", transform_,
+                   "reference → map frame x,y,z,qw,qx,qy,qz, applied after the clouds' own poses");
+    opts_.add(app, "out/evaluate", false);
+  }
+
+  int run() override {
+    const auto t0 = std::chrono::steady_clock::now();
+    // 1. Flags, before any file is read.
+    if (world_.empty() && references_.empty())
+      throw InvalidConfig("--world or --reference: one of them is required");
+    if (model_ && world_.empty())
+      throw InvalidConfig("--model: needs --world (the true costs come from the world)");
+    if (transform_ && !world_.empty())
+      throw InvalidConfig("--transform: applies to --reference clouds only");
+    std::optional<Eigen::Affine3d> transform;
+    if (transform_) transform = parsePoseFlag(*transform_, "--transform");
+
+    // 2. Inputs: the map, then the reference (world or clouds).
+    const mapping::LoadedGrid grid = mapping::loadGrid(gridFolder(map_));
+    mapping::MapLayers map = mapping::MapLayers::fromLoaded(grid);
+    json head{{"map", map_}};
+    robot::MapEvaluation evaluation;
+    Parameters params;
+    if (!world_.empty()) {
+      auto [world, p] = loadWorldWithParameters(world_, opts_);
+      params = p;
+      // Both in one frame: a map's local origin places it back; a world written by
+      // `travex world` from shifted clouds records its own under extra.local_origin.
+      map.geometry.origin += grid.local_origin.head<2>() - worldLocalOrigin(*world);
+      std::optional<robot::NavigationModel> model;
+      const std::string model_source =
+          model_ ? (fs::path(*model_) / "navigation.yaml").string() : std::string();
+      if (model_) model = robot::NavigationModel::load(*model_);
+      evaluation = robot::evaluateAgainstWorld(map, *world, params.get("obstacle_roughness"),
+                                               model ? &*model : nullptr, model_source);
+      head["against"] = "world";
+      head["world"] = world_;
+      if (model_) head["model"] = *model_;
+    } else {
+      params = opts_.resolve();
+      params.set("cell_size", grid.geometry.resolution, "--map grid resolution");
+      mapping::CloudGridOptions o;
+      o.cell_size = grid.geometry.resolution;
+      o.transform = transform;
+      o.output_origin = grid.local_origin;
+      o.lattice_origin = grid.geometry.origin;  // the reference on the map's own cells
+      o.progress = opts_.showProgress();
+      std::vector<fs::path> paths(references_.begin(), references_.end());
+      const mapping::GriddedClouds ref = mapping::gridClouds(paths, params, o);
+      mapping::ReferenceLayers r;
+      r.name = references_.front();
+      r.geometry = ref.grid.geometry();
+      r.elevation = ref.grid.elevation();
+      r.color_r = ref.grid.colorR();
+      r.color_g = ref.grid.colorG();
+      r.color_b = ref.grid.colorB();
+      r.passability = ref.grid.passability();
+      mapping::ComparisonOptions co;
+      co.obstacle_roughness = params.get("obstacle_roughness");
+      evaluation.comparison = mapping::compareMaps(map, r, co);
+      head["against"] = "reference";
+      head["reference"] = references_;
+      head["reference_points_in"] = ref.records;
+      head["reference_points_used"] = ref.points_used;
+      if (transform_) head["transform"] = *transform_;
+    }
+
+    // 3. Outputs: PNG error maps, then summary.json.
+    const fs::path out = opts_.outDir();
+    const GridGeometry& g = evaluation.comparison.geometry;
+    const int scale = std::clamp(512 / std::max(g.width, g.height), 1, 8);
+    head["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const json j = robot::writeEvaluation(evaluation, out, head, scale, &params);
+    const auto& c = evaluation.comparison;
+    std::cout << "travex evaluate: coverage " << c.coverage << ", elevation RMSE "
+              << c.elevation.rmse << " m (mean " << c.elevation.mean << " m) over "
+              << c.elevation.cells << " cells, resampling " << mapping::resamplingName(c.resampling)
+              << "; wrote " << out.string() << "\n";
+    return 0;
+  }
+
+ private:
+  static Eigen::Vector2d worldLocalOrigin(const robot::World& w) {
+    const YAML::Node& e = w.spec().extra;
+    if (e && e.IsMap() && e["local_origin"] && e["local_origin"].IsSequence() &&
+        e["local_origin"].size() >= 2) {
+      try {
+        return Eigen::Vector2d(e["local_origin"][0].as<double>(),
+                               e["local_origin"][1].as<double>());
+      } catch (const YAML::Exception&) {
+        throw InvalidInput(w.folder().string() +
+                           "/world.yaml: extra.local_origin is not [x, y, z]");
+      }
+    }
+    return Eigen::Vector2d::Zero();
+  }
+
+  std::string map_, world_;
+  std::vector<std::string> references_;
+  std::optional<std::string> model_, transform_;
+  CommonOptions opts_;
+};
+
+}  // namespace
+}  // namespace travex::tools
+
+using travex::tools::EvaluateCommand;
+TRAVEX_REGISTER_COMMAND(EvaluateCommand)

@@ -1,0 +1,30 @@
+#pragma once
+// Parsing of pose flags "x,y,z,qw,qx,qy,qz" (translation [m], then a unit quaternion w,x,y,z)
+// shared by `travex evaluate --transform` and `travex world --pose`.
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "Common.hpp"
+#include "travex/core/Error.hpp"
+
+namespace travex::tools {
+
+/// @throws InvalidConfig naming `flag` for a wrong count, a non-number or a non-unit quaternion.
+inline Eigen::Affine3d parsePoseFlag(const std::string& text, const std::string& flag) {
+  const auto v = parseNumberList(text, 7, flag);
+  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (std::abs(q.norm() - 1.0) > 1e-3) {
+    std::ostringstream s;
+    s << flag << ": quaternion qw,qx,qy,qz must have unit norm, has " << q.norm();
+    throw InvalidConfig(s.str());
+  }
+  Eigen::Affine3d T = Eigen::Affine3d::Identity();
+  T.linear() = q.normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return T;
+}
+
+}  // namespace travex::tools
