@@ -2,20 +2,30 @@
 // and scaled-integer coordinates with colour) and LAS (a real sample, 10⁶ points of format 3),
 // each against the same points read from a binary PCD by PCL (perception's PCD reader) in the
 // same run, all through openCloud() as `travex map` reads them; RealSense .bag frames/s against
-// a PCD of the same frame; and the memory a 10⁷-point LAS file takes to stream.
+// a PCD of the same frame; the memory a 10⁷-point LAS file takes to stream; and the peak memory
+// of the whole `travex map` run (a child process of this executable) on a 10⁸-point LAS against a
+// child reading the same number of points from a binary PCD through PCL.
 //
 // The synthetic E57 files come from the tests' E57 writer (tests/perception/E57TestWriter.hpp,
 // standard bit-packed CompressedVectors in ≤ 64 KiB packets), the LAS and PCD files are written
 // here. Everything goes to a temporary folder removed at the end.
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -187,6 +197,208 @@ std::size_t residentBytes() {
   return resident * static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
 }
 
+/// Peak resident memory and wall time of a child process.
+struct ChildUsage {
+  bool ok = false;        ///< exited with code 0
+  double peak_mb = 0.0;   ///< ru_maxrss [MB] (10⁶ bytes)
+  double seconds = 0.0;   ///< [s] wall time from fork to exit
+  double start_mb = 0.0;  ///< resident memory the child started with [MB] (fork: the parent's)
+};
+
+ChildUsage waitChild(pid_t pid, std::chrono::steady_clock::time_point t0) {
+  ChildUsage u;
+  int status = 0;
+  struct rusage ru {};
+  while (::wait4(pid, &status, 0, &ru) < 0)
+    if (errno != EINTR) return u;
+  u.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  u.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  u.peak_mb = static_cast<double>(ru.ru_maxrss) * 1024.0 / 1e6;  // Linux: ru_maxrss in KiB
+  return u;
+}
+
+/// Runs this executable (/proc/self/exe) with `args` in a fresh process; stdout and stderr go to
+/// `log`. Its ru_maxrss is the peak memory of that run alone.
+ChildUsage runSelf(const std::vector<std::string>& args, const std::string& log) {
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  std::vector<std::string> argv_s{exe};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid < 0) return {};
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return waitChild(pid, t0);
+}
+
+/// Runs `fn` in a forked child (call it while this process is small and single-threaded: the
+/// child inherits the parent's resident pages, reported as start_mb).
+ChildUsage runForked(const std::function<void()>& fn) {
+  const std::size_t start = residentBytes();
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid < 0) return {};
+  if (pid == 0) {
+    try {
+      fn();
+    } catch (...) {
+      ::_exit(1);
+    }
+    ::_exit(0);
+  }
+  ChildUsage u = waitChild(pid, t0);
+  u.start_mb = static_cast<double>(start) / 1e6;
+  return u;
+}
+
+/// The terrain of the `travex map` memory case: 100 m × 100 m, z = 1.5 sin(x/7) cos(y/11) +
+/// 0.003 x [m], georeferenced at (652000, 5412000, 200) as aerial LiDAR is.
+constexpr double kTerrainX0 = 652000.0, kTerrainY0 = 5412000.0, kTerrainZ0 = 200.0;
+constexpr double kTerrainSize = 100.0;
+
+/// Writes the same n random terrain points as LAS 1.2 point format 2 (26-byte records: xyz at
+/// 1 mm, 16-bit rgb) and as a binary PCD (float x y z rgb, relative to the LAS offset so float
+/// keeps the millimetres), in one pass of 2¹⁶-point blocks.
+void writeTerrain(const std::string& las, const std::string& pcd, std::size_t n,
+                  std::uint64_t seed) {
+  std::ofstream lo(las, std::ios::binary), po(pcd, std::ios::binary);
+  unsigned char h[227] = {};
+  auto put = [&](std::size_t at, const auto& v) { std::memcpy(h + at, &v, sizeof v); };
+  std::memcpy(h, "LASF", 4);
+  h[24] = 1;
+  h[25] = 2;
+  put(94, std::uint16_t{227});
+  put(96, std::uint32_t{227});
+  h[104] = 2;
+  put(105, std::uint16_t{26});
+  put(107, static_cast<std::uint32_t>(n));
+  for (int a = 0; a < 3; ++a) put(131 + 8 * a, 0.001);
+  put(155, kTerrainX0);
+  put(163, kTerrainY0);
+  put(171, kTerrainZ0);
+  put(179, kTerrainX0 + kTerrainSize);
+  put(187, kTerrainX0);
+  put(195, kTerrainY0 + kTerrainSize);
+  put(203, kTerrainY0);
+  put(211, kTerrainZ0 + 2.0);
+  put(219, kTerrainZ0 - 2.0);
+  lo.write(reinterpret_cast<const char*>(h), sizeof h);
+  po << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 "
+        "4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH "
+     << n << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA binary\n";
+  auto rng = makeRng(seed, "bench-formats-terrain");
+  const std::size_t block = 65536;
+  std::vector<unsigned char> lb(26 * block), pb(16 * block);
+  for (std::size_t done = 0; done < n;) {
+    const std::size_t m = std::min(block, n - done);
+    std::memset(lb.data(), 0, 26 * m);
+    for (std::size_t i = 0; i < m; ++i) {
+      const auto ix = static_cast<std::int32_t>(uniformIndex(rng, 100000));  // [mm]
+      const auto iy = static_cast<std::int32_t>(uniformIndex(rng, 100000));
+      const double x = 0.001 * ix, y = 0.001 * iy;
+      const double z = 1.5 * std::sin(x / 7.0) * std::cos(y / 11.0) + 0.003 * x;
+      const auto iz = static_cast<std::int32_t>(std::lround(1000.0 * z));
+      const bool grass = z < 0.5;
+      const std::uint8_t rgb8[3] = {static_cast<std::uint8_t>(grass ? 60 : 140),
+                                    static_cast<std::uint8_t>(grass ? 150 : 130),
+                                    static_cast<std::uint8_t>(grass ? 50 : 120)};
+      unsigned char* r = lb.data() + 26 * i;
+      const std::int32_t xyz[3] = {ix, iy, iz};
+      std::memcpy(r, xyz, 12);
+      const std::uint16_t rgb16[3] = {static_cast<std::uint16_t>(rgb8[0] * 257),
+                                      static_cast<std::uint16_t>(rgb8[1] * 257),
+                                      static_cast<std::uint16_t>(rgb8[2] * 257)};
+      std::memcpy(r + 20, rgb16, 6);
+      unsigned char* q = pb.data() + 16 * i;
+      const float f[3] = {static_cast<float>(x), static_cast<float>(y),
+                          static_cast<float>(0.001 * iz)};
+      std::memcpy(q, f, 12);
+      const std::uint32_t packed =
+          (std::uint32_t{rgb8[0]} << 16) | (std::uint32_t{rgb8[1]} << 8) | rgb8[2];
+      std::memcpy(q + 12, &packed, 4);
+    }
+    lo.write(reinterpret_cast<const char*>(lb.data()), static_cast<std::streamsize>(26 * m));
+    po.write(reinterpret_cast<const char*>(pb.data()), static_cast<std::streamsize>(16 * m));
+    done += m;
+  }
+  lo.close();
+  po.close();
+  if (!lo || !po) throw InvalidInput(las + ": cannot write the benchmark's terrain files");
+}
+
+/// Peak memory of `travex map` on an n-point LAS against reading the same points from PCD.
+/// n: TRAVEX_BENCH_MAP_POINTS, else 10⁶ with --quick, else 10⁸.
+std::vector<BenchResult> mapMemoryRows(const BenchContext& ctx, const Scratch& tmp) {
+  std::size_t n = ctx.quick ? 1'000'000 : 100'000'000;
+  if (const char* env = std::getenv("TRAVEX_BENCH_MAP_POINTS")) n = std::stoull(env);
+  const std::string las = tmp.file("terrain.las"), pcd = tmp.file("terrain.pcd");
+  writeTerrain(las, pcd, n, 4);
+  const double las_mb = static_cast<double>(fs::file_size(las)) / 1e6;
+  const double pcd_mb = static_cast<double>(fs::file_size(pcd)) / 1e6;
+  std::vector<BenchResult> rows;
+
+  // Baseline first, while this process is small: PCL reads the PCD (perception's reader, the
+  // one `travex map` uses for .pcd), every chunk delivered.
+  const ChildUsage read_pcd = runForked([&] {
+    if (readAll(pcd) != n) ::_exit(3);
+  });
+
+  // The whole `travex map` run on the LAS, in a fresh process: 0.5 m cells over the 100 m
+  // terrain (a 200 × 200 grid, so the figure is the point pipeline's, not the map's), rays from
+  // 30 m above the centre (LAS records no sensor position).
+  const std::string out = tmp.file("map-las"), log = tmp.file("map-las.log");
+  const std::string origin = std::to_string(kTerrainX0 + 50.0) + "," +
+                             std::to_string(kTerrainY0 + 50.0) + "," +
+                             std::to_string(kTerrainZ0 + 30.0);
+  const ChildUsage map_las =
+      runSelf({"map", las, "--cell-size", "0.5", "--sensor-origin", origin, "--out", out}, log);
+  std::size_t mapped = 0;
+  if (map_las.ok) {
+    std::ifstream in(fs::path(out) / "summary.json");
+    mapped = nlohmann::json::parse(in).value("points_in", std::size_t{0});
+  }
+  if (!map_las.ok || mapped != n) {
+    std::ifstream in(log);
+    std::string first;
+    std::getline(in, first);
+    throw InvalidInput(las + ": the benchmark's `travex map` run failed: " + first);
+  }
+  if (!read_pcd.ok) throw InvalidInput(pcd + ": the benchmark's PCD read failed");
+  fs::remove(las);
+
+  auto count = [](std::size_t v) {
+    const int e = static_cast<int>(std::lround(std::log10(static_cast<double>(v))));
+    return std::pow(10.0, e) == static_cast<double>(v) ? "10^" + std::to_string(e)
+                                                       : std::to_string(v);
+  };
+  BenchResult r;
+  r.case_name = "travex map, LAS 1.2 format 2, " + count(n) + " points (" +
+                std::to_string(static_cast<long>(std::lround(las_mb))) +
+                " MB): peak resident memory";
+  r.value = map_las.peak_mb;
+  r.unit = "MB";
+  r.baseline_case = "PCL reading the same " + count(n) + " points from a binary PCD (" +
+                    std::to_string(static_cast<long>(std::lround(pcd_mb))) + " MB)";
+  r.baseline_value = read_pcd.peak_mb;
+  std::ostringstream note;
+  note.precision(3);
+  note << "map " << map_las.seconds << " s wall; PCD read " << read_pcd.seconds
+       << " s wall in a fork that started at " << read_pcd.start_mb << " MB";
+  r.note = note.str();
+  rows.push_back(r);
+  return rows;
+}
+
 /// One row: points/s of reading `path` against reading `pcd` (the same points) by PCL.
 BenchResult versusPcd(const std::string& label, const std::string& path, const std::string& pcd,
                       std::size_t points, double min_time) {
@@ -209,7 +421,8 @@ std::vector<BenchResult> runFormatsBench(const BenchContext& ctx) {
   const double min_time = ctx.quick ? 0.2 : 1.0;
   const std::size_t n = ctx.quick ? 200000 : 1000000;
   Scratch tmp;
-  std::vector<BenchResult> rows;
+  // Peak memory of whole runs first, while this process is small (the fork inherits it).
+  std::vector<BenchResult> rows = mapMemoryRows(ctx, tmp);
 
   // Streaming memory first (a fresh heap): a 10⁷-point LAS (340 MB) read through openCloud()
   // in chunks of 2¹⁶ and 2²⁰ points; the growth follows the chunk, not the file.
