@@ -55,6 +55,7 @@ CostMapOptions CostMapOptions::fromParameters(const Parameters& p) {
   o.cost_loss = p.get("cost_loss");
   o.v_max = p.get("v_max");
   o.cost_max = p.get("cost_max");
+  o.cost_radius = p.get("cost_footprint_radius");
   o.validate();
   return o;
 }
@@ -163,8 +164,10 @@ CostMap CostMap::fromGaitCosts(const std::vector<Layer>& gait_costs, const Layer
       if (std::isnan(filled[gi](i)) && covered(i) > 0.5f) filled[gi](i) = cmax;  // Eq. 18's c_max
   }
 
-  minOverGaits(filled, m.best_gait_cost_, m.best_gait_);                         // Eq. 13
-  m.footprint_cost_ = footprintMax(m.best_gait_cost_, g, options.robot_radius);  // Eq. 12
+  minOverGaits(filled, m.best_gait_cost_, m.best_gait_);  // Eq. 13
+  m.footprint_cost_ =
+      footprintMax(m.best_gait_cost_, g,
+                   options.cost_radius < 0 ? options.robot_radius : options.cost_radius);  // Eq. 12
   // c_loss distance transform. c_loss = 0 switches it off: read literally it would raise every
   // cell to the global maximum, which no setting intends (decision, docs/decisions/planning.md).
   const Layer cone = options.cost_loss > 0.0 ? coneDilation(m.footprint_cost_, g, options.cost_loss)

@@ -115,28 +115,61 @@ void Controller::setRobotGait(GaitId g) {
   stuck_.reset();  // the window measures one gait
 }
 
-void Controller::startForwardSampling(GaitId gait, const Bounds& bounds,
-                                      const std::function<bool(const Position2&)>& allowed,
-                                      std::optional<Seconds> duration) {
+Meters Controller::startForwardSampling(GaitId gait, const Bounds& bounds,
+                                        const std::function<bool(const Position2&)>& allowed,
+                                        std::optional<Seconds> duration) {
   const Seconds d = duration.value_or(options_.sample_duration);
   const Pose2 p = robot_.pose();
-  const Position2 dir(std::cos(p.yaw), std::sin(p.yaw));
-  const double max_len =
-      robot_.gaits().at(static_cast<std::size_t>(gait)).max_speed * d * 1.5 + 0.1;
+  const Gait& spec = robot_.gaits().at(static_cast<std::size_t>(gait));
+  const double max_len = spec.max_speed * d * 1.5 + 0.1;
+  // [m] room for one cost observation at full speed (2Δt of walking, CostMeasurement), or for
+  // the whole motion when that is shorter
+  const double want = spec.max_speed * std::min(d, 2.0 * options_.cost_window);
   constexpr double kSpacing = 0.02;  // [m] path points ahead; the heading stays the robot's yaw
-  std::vector<Position2> path;
-  for (double s = kSpacing; s <= max_len; s += kSpacing) {
-    const Position2 q = p.position + s * dir;
-    if (!bounds.contains(q) || (allowed && !allowed(q))) break;
-    path.push_back(q);
+  const auto ray = [&](double yaw) {
+    const Position2 dir(std::cos(yaw), std::sin(yaw));
+    std::vector<Position2> path;
+    for (double s = kSpacing; s <= max_len; s += kSpacing) {
+      const Position2 q = p.position + s * dir;
+      if (!bounds.contains(q) || (allowed && !allowed(q))) break;
+      path.push_back(q);
+    }
+    return path;
+  };
+  // Decision (the paper is silent): the sampling motion goes straight ahead; when the way ahead
+  // has no room for one cost observation (a goal site at the bounds or next to an obstacle),
+  // the robot first turns in place to the nearest of 16 headings that has, or else to the one
+  // with the most room. Without this a site facing the bounds
+  // measures nothing, and the goal is picked again and again.
+  std::vector<Position2> path = ray(p.yaw);
+  double turn = 0.0;
+  if (static_cast<double>(path.size()) * kSpacing < want) {
+    constexpr int kHeadings = 16;
+    bool room = false;
+    for (int k = 1; k <= kHeadings / 2 && !room; ++k)
+      for (const int sign : {1, -1}) {
+        if (k == kHeadings / 2 && sign < 0) continue;  // ±π is one heading
+        const double a = sign * k * 2.0 * M_PI / kHeadings;
+        std::vector<Position2> q = ray(p.yaw + a);
+        if (q.size() > path.size()) {
+          path = std::move(q);
+          turn = a;
+        }
+        if (static_cast<double>(path.size()) * kSpacing >= want) {
+          room = true;
+          break;
+        }
+      }
   }
   enforced_ = gait;
   fallback_ = false;
   setRobotGait(gait);
   sampling_ = true;
-  sampling_until_ = robot_.now() + d;
+  // The turn (walked by the robot before the first path point) is not part of the sampling time.
+  sampling_until_ = robot_.now() + d + (spec.turn_rate > 0 ? std::abs(turn) / spec.turn_rate : 0);
   robot_.command(path, gait);
   if (path.empty()) endSampling();
+  return static_cast<double>(path.size()) * kSpacing;
 }
 
 void Controller::endSampling() {

@@ -245,7 +245,11 @@ std::vector<Explorer::Goal> Explorer::currentGoals() const {
     for (const auto& cg : models_.model(static_cast<GaitId>(g)).goals()) {
       const std::int64_t id = (std::int64_t{1} << 40) + (static_cast<std::int64_t>(g) << 32) +
                               static_cast<std::int64_t>(cg.class_id);
-      Goal goal{id, false, false, static_cast<GaitId>(g), cg.class_id, cg.sites};
+      Goal goal{id, false, false, static_cast<GaitId>(g), cg.class_id, {}};
+      for (const auto& c : cg.sites)
+        if (g >= unsampleable_.size() || unsampleable_[g].count(geometry_.linear(c)) == 0)
+          goal.sites.push_back(c);
+      if (goal.sites.empty()) continue;
       const int cap = options_.max_sites_per_goal;
       if (cap > 0 && static_cast<int>(goal.sites.size()) > cap) {
         // Keep an evenly spaced subset (the lattice order is spatial), so the GTSP stays small.
@@ -272,6 +276,9 @@ void Explorer::plan() {
   const std::vector<Goal> goals = currentGoals();
   current_.reset();
   if (goals.empty()) {
+    // Only goals whose every site was set aside are left (else the run had ended): none can be
+    // pursued, which ends the run as "no reachable goal" unless the models move them.
+    ++failed_plans_;
     controller_.stop();
     return;
   }
@@ -337,7 +344,7 @@ void Explorer::checkGoalReached() {
     goal_reached_ = true;
     return;
   }
-  last_progress_ = sim_.now();
+  if (current_->spatial) last_progress_ = sim_.now();  // a cost goal progresses by walking
   if (current_->user) {
     const std::int64_t id = current_->id;
     user_goals_.erase(std::remove_if(user_goals_.begin(), user_goals_.end(),
@@ -357,12 +364,20 @@ void Explorer::checkGoalReached() {
     ++result_.cost_goals_reached[static_cast<std::size_t>(current_->gait)];
     const Layer valid = valid_;
     const GridGeometry g = geometry_;
-    controller_.startForwardSampling(current_->gait, world_->bounds(),
-                                     [valid, g](const Position2& p) {
-                                       const auto c = g.cellAt(p);
-                                       return c && valid((*c).x(), (*c).y()) > 0.5f;
-                                     });
+    const Meters room = controller_.startForwardSampling(
+        current_->gait, world_->bounds(), [valid, g](const Position2& p) {
+          const auto c = g.cellAt(p);
+          return c && valid((*c).x(), (*c).y()) > 0.5f;
+        });
     sampling_ = true;
+    // A site with no room for the sampling motion measures nothing: set it aside for this gait,
+    // or the same goal would be picked again at once, for ever.
+    if (room < 2.0 * geometry_.resolution) {
+      const auto gi = static_cast<std::size_t>(current_->gait);
+      if (unsampleable_.size() <= gi) unsampleable_.resize(gi + 1);
+      if (unsampleable_[gi].insert(geometry_.linear(current_site_)).second)
+        ++result_.unsampleable_sites;
+    }
   }
   current_.reset();
   goal_reached_ = true;

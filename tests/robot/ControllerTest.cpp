@@ -113,12 +113,12 @@ TEST(Controller, ForwardSamplingHoldsItsGaitAndEnds) {
 
 TEST(Controller, ForwardSamplingStopsAtTheBounds) {
   const auto w = tiny();
-  Simulator sim(w, 4, {}, Pose2{Position2(0.525, 1.025), 0.0});
+  Simulator sim(w, 4, {}, Pose2{Position2(0.375, 1.025), 0.0});
   Controller c(sim, smallOptions());
   const Bounds b{0.25, 0.25, 1.0, 1.75};
-  c.startForwardSampling(0, b);
+  EXPECT_NEAR(c.startForwardSampling(0, b), 0.62, 1e-9);  // 2 cm path points up to x = 0.995
   while (c.samplingActive() && sim.now() < 100) cycle(c, sim);
-  EXPECT_LT(sim.now(), 15.0);  // 0.475 m at 0.05 m/s, well before Δt_sample = 30 s
+  EXPECT_LT(sim.now(), 15.0);  // 0.625 m at 0.05 m/s, well before Δt_sample = 30 s
   EXPECT_LE(sim.truePose().position.x(), 1.0 + 1e-9);
   EXPECT_GE(sim.truePose().position.x(), 1.0 - 0.021);
   // An `allowed` predicate stops it too (e.g. the map's valid positions).
@@ -127,10 +127,61 @@ TEST(Controller, ForwardSamplingStopsAtTheBounds) {
   EXPECT_LE(sim.truePose().position.x(), 1.0 + 1e-9);
 }
 
+TEST(Controller, ForwardSamplingTurnsToAHeadingWithRoom) {
+  const auto w = tiny();
+  // Facing the bounds 0.1 m ahead: east has no room for one observation (2Δt · 0.05 m/s =
+  // 0.5 m), nor have ±22.5° .. ±67.5° (the top/bottom bounds are 0.725 m away but the side is
+  // 0.1 m); north (+90°, tried before −90°) has 0.725 m.
+  Simulator sim(w, 4, {}, Pose2{Position2(0.9, 1.025), 0.0});
+  Controller c(sim, smallOptions());
+  const Bounds b{0.25, 0.25, 1.0, 1.75};
+  const Meters room = c.startForwardSampling(0, b);
+  EXPECT_GE(room, 0.5);
+  while (c.samplingActive() && sim.now() < 100) cycle(c, sim);
+  EXPECT_NEAR(sim.truePose().position.x(), 0.9, 1e-6);
+  EXPECT_GT(sim.truePose().position.y(), 1.025 + 0.5);
+  EXPECT_LE(sim.truePose().position.y(), 1.75 + 1e-9);
+  EXPECT_NEAR(sim.truePose().yaw, M_PI / 2, 1e-6);
+  // Nowhere to go: nothing is commanded and the sampling ends at once.
+  Simulator boxed(w, 4, {}, Pose2{Position2(0.5, 0.5), 0.0});
+  Controller d(boxed, smallOptions());
+  EXPECT_EQ(d.startForwardSampling(0, Bounds{0.49, 0.49, 0.51, 0.51}), 0.0);
+  EXPECT_FALSE(d.samplingActive());
+  EXPECT_FALSE(d.enforcedGait().has_value());
+}
+
+TEST(Controller, CostModelPicksTheGaitOfTheCentreCellByDefault) {
+  const auto w = tiny();
+  Simulator sim(w, 5, {}, Pose2{Position2(0.525, 1.025), 0.0});
+  Controller c(sim, smallOptions());  // gait_footprint_radius = 0 (small profile)
+  GridGeometry g;
+  g.resolution = 0.1;
+  g.origin = Position2(-0.2, -0.2);
+  g.width = 30;
+  g.height = 25;
+  Layer fast = g.makeLayer(1.0f), tall = g.makeLayer(4.0f);
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix)
+      if (g.center(ix, iy).x() >= 1.3) fast(ix, iy) = 20.0f;
+  c.useCostModel({fast, tall}, g);
+  c.follow(straightLinePath(w->geometry(), {0.525, 1.025}, {2.175, 1.025}));
+  double switch_x = -1;
+  while (!c.pathFinished() && sim.now() < 1000) {
+    cycle(c, sim);
+    if (switch_x < 0 && sim.gait() == 1) switch_x = sim.truePose().position.x();
+  }
+  // The cost cell under the centre is turf (centre 1.35 m) from x = 1.3 m on.
+  EXPECT_GE(switch_x, 1.3);
+  EXPECT_LE(switch_x, 1.3 + 0.05 * 1.15 + 1e-9);
+  EXPECT_EQ(sim.gait(), 1);
+}
+
 TEST(Controller, CostModelPicksTheGaitOfTheFootprintMax) {
   const auto w = tiny();
   Simulator sim(w, 5, {}, Pose2{Position2(0.525, 1.025), 0.0});
-  Controller c(sim, smallOptions());
+  Parameters paper(Profile::Small);
+  paper.set("gait_footprint_radius", -1.0);  // r_robot, as the paper
+  Controller c(sim, Controller::Options::fromParameters(paper));
   // Cost grid of 0.1 m cells, shifted from the world grid: fast 1 on pavement, 20 on turf; tall 4.
   GridGeometry g;
   g.resolution = 0.1;

@@ -87,6 +87,9 @@ TEST_F(ExploreCommand, SameSeedGivesIdenticalSummariesAndTheModelDrivesTours) {
   ASSERT_TRUE(l["reached"].get<bool>());
   ASSERT_TRUE(base["reached"].get<bool>());
   EXPECT_EQ(l["segments_s"].size(), 2u);
+  // Segment 1 ends on turf: the learned model changes to the tall gait where the turf begins,
+  // the baseline only after its fast gait has been stuck for a cost window (Section 5).
+  EXPECT_LT(l["total_s"].get<double>(), base["total_s"].get<double>());
   // No tour is faster than its length over the clamped maximum speed (world-format.md).
   for (const json* t : {&l, &base})
     EXPECT_GE((*t)["total_s"].get<double>(),

@@ -68,6 +68,7 @@ class ExploreCommand : public Command {
            {"retired_spatial_goals", r.retired_goals},
            {"replans", r.replans},
            {"dropped_sites", r.dropped_sites},
+           {"unsampleable_sites", r.unsampleable_sites},
            {"drop_reasons", r.drop_reasons}};
     json learned = json::object();
     for (std::size_t g = 0; g < gaits.size(); ++g) {

@@ -44,6 +44,9 @@ struct CostMapOptions {
   double cost_loss = 10.0;
   double v_max = 0.05;     ///< [m/s] v_max, the flat baseline's speed (Eq. 5), > 0
   double cost_max = 20.0;  ///< c_max: the cost of known cells with no prediction (Eq. 18), > 0
+  /// [m] radius of the footprint maximum of Eq. 12 in the planning cost; < 0 = robot_radius (the
+  /// paper). The valid robot positions always use robot_radius.
+  double cost_radius = -1.0;
 
   /// Reads robot_radius, cost_loss, v_max and cost_max. @throws InvalidConfig (see validate()).
   static CostMapOptions fromParameters(const Parameters& p);

@@ -98,10 +98,13 @@ class Controller {
   /// heading with `gait` enforced for `duration` (default sample_duration), stopping early at
   /// the exploration `bounds` (the robot's centre stays inside), where `allowed` (e.g. the map's
   /// valid robot positions) turns false, or when blocked by an obstacle. When it ends the robot
-  /// stops and the gait is released.
-  void startForwardSampling(GaitId gait, const Bounds& bounds,
-                            const std::function<bool(const Position2&)>& allowed = {},
-                            std::optional<Seconds> duration = std::nullopt);
+  /// stops and the gait is released. When the way ahead has no room for one cost observation
+  /// (2·cost_window at the gait's max_speed, or the whole motion if shorter), the robot first
+  /// turns in place to the nearest of 16 headings with that room (or the most room). Returns the
+  /// length [m] of the straight path commanded (0: nothing to sample).
+  Meters startForwardSampling(GaitId gait, const Bounds& bounds,
+                              const std::function<bool(const Position2&)>& allowed = {},
+                              std::optional<Seconds> duration = std::nullopt);
   [[nodiscard]] bool samplingActive() const { return sampling_; }
 
   /// One control step of decisions: accounts the robot's last motion, ends sampling / fallback,

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,7 @@ struct ExplorationResult {
   std::size_t retired_goals = 0;  ///< spatial goals retired as unobservable (method-notes §9)
   int replans = 0;                ///< goal sequencing + path planning runs
   int dropped_sites = 0;          ///< unreachable goal sites dropped (with a reason)
+  int unsampleable_sites = 0;     ///< cost-goal sites set aside: no room for the sampling motion
   std::vector<std::string> drop_reasons;  ///< first few reasons, for the summary
 };
 
@@ -187,6 +189,9 @@ class Explorer {
     float gain;
   };
   std::vector<Reached> reached_spatial_;
+  /// Per gait, the linear indices of cost-goal sites whose forward sampling had no room to walk:
+  /// they are no longer offered as sites of that gait's goals.
+  std::vector<std::set<std::int64_t>> unsampleable_;
   Seconds last_progress_ = 0.0;
   Meters last_length_ = 0.0;
   int failed_plans_ = 0;
