@@ -1,0 +1,172 @@
+// travex world end to end: worlds built from the real pcl_rgbd and E57 samples load, validate
+// with ../shared/tools/validate_world.py, are explored, and evaluate against their own truth;
+// bad rules files and inputs are exit 2 with one line.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "RunTravex.hpp"
+
+namespace travex {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using test::runTravex;
+
+const std::string kMilk =
+    std::string(TRAVEX_SHARED_DATA) + "/pcl_rgbd/milk_cartoon_all_small_clorox.pcd";
+const std::string kCube = std::string(TRAVEX_SHARED_DATA) + "/e57_samples/ColouredCubeDouble.e57";
+const fs::path kValidator = fs::path(TRAVEX_SHARED_DATA) / ".." / "tools" / "validate_world.py";
+// Optical frame → z-up map 1 m high, pitched down 35° so that the table of the milk-carton frame
+// is level (its elevation range is then 0.27 m, objects included, against 1.07 m unpitched).
+const std::string kMilkPose = "0,0,1,0.326505576,-0.627211375,0.627211375,-0.326505576";
+
+const char* kGaitsRobot = R"(gaits:
+  - {name: fast, max_speed: 0.05, cycle: 1.1, step_height: 0.04, turn_rate: 0.5}
+  - {name: tall, max_speed: 0.0125, cycle: 2.9, step_height: 0.07, turn_rate: 0.2}
+robot:
+  footprint_radius: 0.1
+  sensor: {type: pinhole, range: 2.5, rate_hz: 5, mount_height: 0.3, hfov_deg: 87, vfov_deg: 58, width: 106, height: 60, pitch_deg: 25}
+)";
+
+const char* kTerrains = R"(terrains:
+  - {id: 1, name: dark, speed: {fast: 0.3, tall: 0.8}, when: {rgb_max: [90, 90, 90]}}
+  - {id: 0, name: gray, speed: {fast: 1.0, tall: 1.0}, when: {descriptor_bin: 2, min_share: 0.5}}
+  - {id: 2, name: other, speed: {fast: 0.6, tall: 0.9}}
+default: 2
+)";
+
+json readJson(const fs::path& p) { return json::parse(test::slurp(p)); }
+
+/// Runs validate_world.py when Python 3 with PyYAML is there; returns its exit code, or -1.
+int validate(const fs::path& world) {
+  if (!fs::exists(kValidator)) return -1;
+  if (std::system("python3 -c 'import yaml' >/dev/null 2>&1") != 0) return -1;
+  const std::string cmd =
+      "python3 '" + kValidator.string() + "' '" + world.string() + "' >/dev/null 2>&1";
+  const int s = std::system(cmd.c_str());
+  return WIFEXITED(s) ? WEXITSTATUS(s) : -2;
+}
+
+/// Builds, validates, explores and evaluates a world from `args`; returns the world summary.
+json buildAndExplore(const test::TempDir& tmp, const std::vector<std::string>& from) {
+  const fs::path rules = tmp.path() / "rules.yaml";
+  test::writeFile(rules, std::string(kGaitsRobot) + kTerrains);
+  const fs::path world = tmp.path() / "world";
+  std::vector<std::string> args = {"world", "--terrain-rules", rules.string(),
+                                   "--out", world.string(),    "--from"};
+  args.insert(args.end(), from.begin(), from.end());
+  auto r = runTravex(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  if (r.code != 0) return json();
+  for (const char* f : {"world.yaml", "color.png", "elevation.png", "terrain.png"})
+    EXPECT_TRUE(fs::exists(world / f)) << f;
+  const json s = readJson(world / "summary.json");
+  for (const char* key : {"terrains", "cells_filled", "cells_measured", "cells_obstacle",
+                          "resolution", "size", "start", "parameters"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  std::size_t total = 0;
+  for (const auto& t : s["terrains"]) total += t["cells"].get<std::size_t>();
+  EXPECT_EQ(total, s["size"][0].get<std::size_t>() * s["size"][1].get<std::size_t>());
+  const int v = validate(world);
+  if (v >= 0) EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
+
+  // It loads and is explored like any other world; explore evaluates its map against it.
+  const fs::path ex = tmp.path() / "explore";
+  r = runTravex({"explore", "--world", world.string(), "--max-time", "600", "--out", ex.string()});
+  EXPECT_EQ(r.code, 0) << r.err;
+  const json e = readJson(ex / "summary.json");
+  EXPECT_GT(e["explored_area_m2"].get<double>(), 0.5);
+  const json ev = readJson(ex / "evaluation" / "summary.json");
+  EXPECT_GT(ev["coverage"].get<double>(), 0.5);
+  EXPECT_LT(ev["elevation_error"]["rmse"].get<double>(), 0.03);
+  return s;
+}
+
+TEST(WorldCommand, AWorldFromARealRgbdFrameLoadsAndIsExplored) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  test::TempDir tmp;
+  const json s = buildAndExplore(tmp, {kMilk, "--pose", kMilkPose, "--bounds", "1.3,-1.0,2.2,0.5"});
+  ASSERT_FALSE(s.is_null());
+  EXPECT_DOUBLE_EQ(s["resolution"].get<double>(), 0.05);
+  EXPECT_GT(s["cells_measured"].get<int>(), 400);  // of 18 x 30 cells in the crop
+  EXPECT_GT(s["cells_filled"].get<int>(), 0);      // the frame's small shadows
+  // The dark rule and the default both find cells in this scene.
+  EXPECT_GT(s["terrains"][0]["cells"].get<int>(), 0);
+  EXPECT_GT(s["terrains"][2]["cells"].get<int>(), 0);
+}
+
+TEST(WorldCommand, AWorldFromAnE57ScanLoadsAndIsExplored) {
+  if (!fs::exists(kCube)) GTEST_SKIP() << "test data missing: " << kCube;
+  test::TempDir tmp;
+  const json s = buildAndExplore(tmp, {kCube, "--resolution", "0.05"});
+  ASSERT_FALSE(s.is_null());
+  // The 1 m cube seen from above: 21 x 21 cells of 0.05 m.
+  EXPECT_EQ(s["size"], json({21, 21}));
+}
+
+TEST(WorldCommand, BadRulesAndInputsAreExitTwoWithOneLine) {
+  if (!fs::exists(kCube)) GTEST_SKIP() << "test data missing: " << kCube;
+  test::TempDir tmp;
+  const std::string head(kGaitsRobot);
+  struct Case {
+    std::string name, rules, mentions;
+  };
+  const std::vector<Case> cases = {
+      {"malformed", head + "terrains: [unclosed\n", "malformed YAML"},
+      {"unknown-gait",
+       head + "terrains:\n  - {id: 0, name: a, speed: {fast: 1, tall: 1, crawl: 1}}\ndefault: 0\n",
+       "'crawl'"},
+      {"duplicate-id",
+       head + "terrains:\n  - {id: 3, name: a, speed: {fast: 1, tall: 1}}\n"
+              "  - {id: 3, name: b, speed: {fast: 1, tall: 1}}\ndefault: 3\n",
+       "already used by terrains[0] (a)"},
+      {"no-default", head + "terrains:\n  - {id: 0, name: a, speed: {fast: 1, tall: 1}}\n",
+       "missing required key 'default'"},
+  };
+  for (const auto& c : cases) {
+    const fs::path rules = tmp.path() / (c.name + ".yaml");
+    test::writeFile(rules, c.rules);
+    const fs::path out = tmp.path() / c.name;
+    const auto r = runTravex(
+        {"world", "--from", kCube, "--terrain-rules", rules.string(), "--out", out.string()});
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(rules.string()), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.mentions), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_EQ(test::lineCount(r.err), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(out / "world.yaml")) << c.name;
+  }
+  // A missing rules file, a missing cloud, a bad flag.
+  const fs::path good = tmp.path() / "good.yaml";
+  test::writeFile(good, head + kTerrains);
+  const std::string out = (tmp.path() / "x").string();
+  const std::vector<std::pair<std::vector<std::string>, std::string>> more = {
+      {{"world", "--from", kCube, "--terrain-rules", (tmp.path() / "none.yaml").string(), "--out",
+        out},
+       "none.yaml"},
+      {{"world", "--from", "/no/such.pcd", "--terrain-rules", good.string(), "--out", out},
+       "/no/such.pcd"},
+      {{"world", "--from", kCube, "--terrain-rules", good.string(), "--resolution", "-1", "--out",
+        out},
+       "--resolution"},
+      {{"world", "--from", kCube, "--terrain-rules", good.string(), "--bounds", "5,5,6,6", "--out",
+        out},
+       "--bounds"},
+  };
+  for (const auto& [args, mentions] : more) {
+    const auto r = runTravex(args);
+    EXPECT_EQ(r.code, 2) << mentions << ": " << r.err;
+    EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
+    EXPECT_EQ(test::lineCount(r.err), 1u) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(fs::path(out) / "world.yaml"));
+}
+
+}  // namespace
+}  // namespace travex
