@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "TestFiles.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/perception/BagReader.hpp"
 #include "travex/perception/BagWriter.hpp"
@@ -25,36 +26,14 @@ using travex::perception::BagWriter;
 using travex::perception::ColoredCloud;
 using travex::perception::RealSenseIntrinsics;
 
+using travex::perception::test::errorOf;
+using travex::perception::test::TempDir;
 namespace {
 
 const std::string kBag = TRAVEX_SHARED_DATA "/realsense_bag/single_depth_color_640x480.bag";
 
 #define REQUIRE_SAMPLE() \
   if (!fs::exists(kBag)) GTEST_SKIP() << "no RealSense sample " << kBag
-
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("travex_bag_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
 
 /// Every chunk of a reader, grouped by frame (scan_index).
 std::vector<std::vector<ColoredCloud>> framesOf(BagReader& r, std::size_t chunk = 100000) {
@@ -281,12 +260,11 @@ TEST(BagReader, ParseFrameRange) {
 TEST(BagReader, TruncatedCopiesOfTheSampleAreInvalidInput) {
   REQUIRE_SAMPLE();
   TempDir tmp;
-  std::ifstream in(kBag, std::ios::binary);
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string bytes = travex::test::slurp(kBag);
   for (std::size_t keep : {bytes.size() - 1, bytes.size() - 5000, bytes.size() / 2,
                            std::size_t{4096}, std::size_t{20}}) {
     const std::string path = tmp.file("cut.bag");
-    std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(keep));
+    travex::test::writeFile(path, bytes.substr(0, keep));
     const std::string msg = errorOf([&] {
       auto s = travex::perception::openCloud(path);
       while (s->next(100000)) {

@@ -124,7 +124,7 @@ TEST(CloudInputs, RereadingGivesWhatTheCacheGives) {
 TEST(CloudInputs, EveryInputIsCheckedBeforeAnyIsRead) {
   test::TempDir dir;
   const std::string milk = sharedData("/pcl_rgbd/milk_cartoon_all_small_clorox.pcd");
-  const auto missing = dir.file("nope.pcd");
+  const std::filesystem::path missing = dir.file("nope.pcd");
   try {
     CloudInputs in({milk, missing.string()}, CloudInputs::Options{});
     FAIL() << "accepted a missing input";

@@ -328,17 +328,11 @@ TEST(CloudSource, BadFilesAreOneLineInvalidInput) {
                                     "absurd.pcd",        "absurd.ply",      "absurd.ptx",
                                     "bad-viewpoint.pcd", "missing.pcd",     "missing.ptx"};
   if (std::filesystem::exists(milk)) {
-    std::ifstream in(milk, std::ios::binary);
-    std::string head(100000, '\0');
-    in.read(head.data(), 100000);
-    writeFile(dir.file("milk-trunc.pcd"), head);
+    writeFile(dir.file("milk-trunc.pcd"), test::slurp(milk).substr(0, 100000));
     names.push_back("milk-trunc.pcd");
   }
   if (std::filesystem::exists(colored)) {
-    std::ifstream in(colored, std::ios::binary);
-    std::string head(20000, '\0');
-    in.read(head.data(), 20000);
-    writeFile(dir.file("colored-trunc.pcd"), head);
+    writeFile(dir.file("colored-trunc.pcd"), test::slurp(colored).substr(0, 20000));
     names.push_back("colored-trunc.pcd");
   }
   for (const auto& name : names) {

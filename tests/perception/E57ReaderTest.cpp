@@ -9,6 +9,7 @@
 #include <map>
 
 #include "E57TestWriter.hpp"
+#include "TestFiles.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/perception/CloudSource.hpp"
 #include "travex/perception/E57Reader.hpp"
@@ -22,6 +23,8 @@ using travex::perception::E57Records;
 using travex::test::E57Field;
 using travex::test::E57Scan;
 
+using travex::perception::test::errorOf;
+using travex::perception::test::TempDir;
 namespace {
 
 const std::string kDir = TRAVEX_SHARED_DATA "/e57_samples/";
@@ -30,22 +33,6 @@ bool haveSamples() { return fs::exists(kDir + "bunnyDouble.e57"); }
 
 #define REQUIRE_SAMPLES() \
   if (!haveSamples()) GTEST_SKIP() << "no E57 samples in " << kDir
-
-/// A fresh folder under the system temp dir, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("travex_e57_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 /// All chunks of a reader, concatenated (colour kept only when every chunk has it).
 struct Everything {
@@ -76,23 +63,13 @@ Everything readAll(const std::string& path, std::size_t chunk = 1000) {
   return readAll(r, chunk);
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
-
 std::vector<unsigned char> bytesOf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
+  const std::string s = travex::test::slurp(path);
+  return std::vector<unsigned char>(s.begin(), s.end());
 }
 
 void writeBytes(const std::string& path, const std::vector<unsigned char>& b) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  travex::test::writeFile(path, std::string(b.begin(), b.end()));
 }
 
 }  // namespace

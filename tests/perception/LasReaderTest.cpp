@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "LasTestWriter.hpp"
+#include "TestFiles.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Random.hpp"
 #include "travex/perception/CloudSource.hpp"
@@ -22,27 +23,14 @@ using travex::test::LasPoint;
 using travex::test::LasWriteOptions;
 using travex::test::writeLas;
 
+using travex::perception::test::errorOf;
+using travex::perception::test::TempDir;
 namespace {
 
 const std::string kDir = TRAVEX_SHARED_DATA "/las_samples/";
 
 #define REQUIRE_SAMPLES() \
   if (!fs::exists(kDir + "simple.las")) GTEST_SKIP() << "no LAS samples in " << kDir
-
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("travex_las_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 struct All {
   ColoredCloud cloud;
@@ -67,15 +55,6 @@ All readAll(LasReader& r, std::size_t chunk = 1000) {
 All readAll(const std::string& path, std::size_t chunk = 1000) {
   LasReader r(path);
   return readAll(r, chunk);
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
 }
 
 int maxChannel(const ColoredCloud& c) {
@@ -313,12 +292,11 @@ TEST(LasReader, ColourDetectionSamplesLargeFilesAndClampsLateOutliers) {
 TEST(LasReader, TruncatedAndBrokenFilesAreInvalidInput) {
   REQUIRE_SAMPLES();
   TempDir tmp;
-  std::ifstream in(kDir + "sample_c.las", std::ios::binary);
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string bytes = travex::test::slurp(kDir + "sample_c.las");
   for (std::size_t keep :
        {bytes.size() - 1, bytes.size() / 2, std::size_t{300}, std::size_t{100}}) {
     const std::string path = tmp.file("cut.las");
-    std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(keep));
+    travex::test::writeFile(path, bytes.substr(0, keep));
     const std::string msg = errorOf([&] {
       auto s = travex::perception::openCloud(path);
       while (s->next(10000)) {

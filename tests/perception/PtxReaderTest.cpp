@@ -145,13 +145,13 @@ TEST(PtxReader, MalformedFilesNameTheFileAndTheProblem) {
                                                        {"matrix.ptx", "affine"},
                                                        {"allnoreturn.ptx", "no valid point"}};
   for (const auto& [name, needle] : cases) {
-    const auto path = dir.file(name);
+    const std::string path = dir.file(name);
     try {
       (void)readCloud(path);
       ADD_FAILURE() << name << " was read";
     } catch (const InvalidInput& e) {
       const std::string msg = e.what();
-      EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
+      EXPECT_NE(msg.find(path), std::string::npos) << msg;
       EXPECT_NE(msg.find(needle), std::string::npos) << msg;
       EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
     }

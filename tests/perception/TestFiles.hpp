@@ -1,46 +1,40 @@
 #pragma once
-// Helpers for perception tests: a temporary folder removed at the end, and writers for small
-// hand-made files (so bad and exotic inputs are tested with exact known content).
+// Helpers for perception tests: a temporary folder removed at the end, the message of an expected
+// InvalidInput, and writers for small hand-made files (so bad and exotic inputs are tested with
+// exact known content).
 
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "tools/RunTravex.hpp"
+#include "travex/core/Error.hpp"
 
 namespace travex::perception::test {
 
 namespace fs = std::filesystem;
 
-/// A fresh folder under the system temp dir, removed with its content on destruction.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("travex-perception-" + std::to_string(rd()) + "-" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] const fs::path& path() const { return path_; }
-  [[nodiscard]] fs::path file(const std::string& name) const { return path_ / name; }
+// The temporary folder and whole-file helpers are the CLI tests' (tests/tools/RunTravex.hpp).
+using travex::test::lineCount;
+using travex::test::slurp;
+using travex::test::TempDir;
+using travex::test::writeFile;
 
- private:
-  fs::path path_;
-};
-
-inline void writeFile(const fs::path& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
+/// The message of the InvalidInput that `f` throws, "" when it throws none (other exceptions
+/// propagate and fail the test).
+inline std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
 }
 
 /// Appends the raw bytes of a value.
