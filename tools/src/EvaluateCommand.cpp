@@ -25,12 +25,14 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-/// The grid/ folder of a map folder (`travex map` / `travex explore` output), or DIR itself
-/// when it is a grid/ folder. @throws InvalidInput naming --map.
+/// The grid/ folder of a map folder (`travex map` output, an explore run's map/), DIR itself
+/// when it is a grid/ folder, or DIR/map/grid for a whole explore run. @throws InvalidInput
+/// naming --map.
 fs::path gridFolder(const std::string& dir) {
   const fs::path d(dir);
   if (fs::exists(d / "grid" / "grid.yaml")) return d / "grid";
   if (fs::exists(d / "grid.yaml")) return d;
+  if (fs::exists(d / "map" / "grid" / "grid.yaml")) return d / "map" / "grid";  // an explore run
   if (!fs::exists(d)) throw InvalidInput("--map " + dir + ": no such folder");
   throw InvalidInput("--map " + dir +
                      ": no map here (expected grid/grid.yaml, as travex map and travex explore "
