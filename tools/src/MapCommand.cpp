@@ -1,6 +1,7 @@
 // travex map INPUT... : builds the map (colour octree, 2.5D colour-elevation grid, renderings)
-// from recorded point clouds, exactly as cli.md's `travex map` section says. Everything is read
-// and validated before anything is written; each output file is written atomically.
+// from recorded point clouds, exactly as cli.md's `travex map` section says, plus exports for
+// other tools (map.ply, map.pgm + map.yaml, octomap.bt: mapping/MapExport.hpp). Everything is
+// read and validated before anything is written; each output file is written atomically.
 
 #include <algorithm>
 #include <chrono>

@@ -202,7 +202,7 @@ struct ChildUsage {
   bool ok = false;        ///< exited with code 0
   double peak_mb = 0.0;   ///< ru_maxrss [MB] (10⁶ bytes)
   double seconds = 0.0;   ///< [s] wall time from fork to exit
-  double start_mb = 0.0;  ///< resident memory the child started with [MB] (fork: the parent's)
+  double start_mb = 0.0;  ///< fork: the parent's resident memory at the fork [MB]
 };
 
 ChildUsage waitChild(pid_t pid, std::chrono::steady_clock::time_point t0) {
@@ -241,8 +241,10 @@ ChildUsage runSelf(const std::vector<std::string>& args, const std::string& log)
   return waitChild(pid, t0);
 }
 
-/// Runs `fn` in a forked child (call it while this process is small and single-threaded: the
-/// child inherits the parent's resident pages, reported as start_mb).
+/// Runs `fn` in a forked child (call it while this process is small and single-threaded). The
+/// child's ru_maxrss counts the anonymous pages it shares with the parent but not, until it touches
+/// them, the parent's file-backed pages (Linux copies no page-table entries for those at fork), so
+/// it can stay below the parent's resident size, reported as start_mb.
 ChildUsage runForked(const std::function<void()>& fn) {
   const std::size_t start = residentBytes();
   const auto t0 = std::chrono::steady_clock::now();
@@ -393,7 +395,7 @@ std::vector<BenchResult> mapMemoryRows(const BenchContext& ctx, const Scratch& t
   std::ostringstream note;
   note.precision(3);
   note << "map " << map_las.seconds << " s wall; PCD read " << read_pcd.seconds
-       << " s wall in a fork that started at " << read_pcd.start_mb << " MB";
+       << " s wall in a fork of a " << read_pcd.start_mb << " MB parent";
   r.note = note.str();
   rows.push_back(r);
   return rows;
