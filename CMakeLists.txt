@@ -19,6 +19,11 @@ if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+# Link only the shared libraries whose symbols are used: PCL's and GDAL's CMake configurations
+# put ~200 libraries (VTK, Qt, HDF, codecs…) on every link line, and the dynamic loader maps all
+# of them at start-up (0.3 s for `travex gtsp` on an idle core, docs/bench/gtsp.md).
+add_link_options("LINKER:--as-needed")
+
 include(cmake/Dependencies.cmake)
 include(cmake/TravexModule.cmake)
 

@@ -1,8 +1,24 @@
-# The travex executable: one file per subcommand in src/, benchmarks in src/bench/.
+# The travex command: a launcher (`travex`) and the two executables it runs (tools/launcher/
+# Launcher.cpp says why): `travex-all` with every subcommand (one file per subcommand in src/,
+# benchmarks in src/bench/) and `travex-lite` with the subcommands that need only core and
+# planning. All three are built and installed side by side.
 file(GLOB_RECURSE tool_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
-add_executable(travex ${tool_srcs})
-target_include_directories(travex PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(travex PRIVATE travex::robot CLI11::CLI11 benchmark::benchmark Threads::Threads)
-target_compile_options(travex PRIVATE -Wall -Wextra -Wpedantic)
-target_compile_definitions(travex PRIVATE TRAVEX_SHARED_DATA="${TRAVEX_SHARED_DATA}"
+add_executable(travex-all ${tool_srcs})
+target_include_directories(travex-all PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(travex-all PRIVATE travex::robot CLI11::CLI11 benchmark::benchmark
+                                         Threads::Threads)
+target_compile_options(travex-all PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(travex-all PRIVATE TRAVEX_SHARED_DATA="${TRAVEX_SHARED_DATA}"
                            TRAVEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+set(lite_srcs src/main.cpp src/Common.cpp src/GtspCommand.cpp src/ParamsCommand.cpp)
+add_executable(travex-lite ${lite_srcs})
+target_include_directories(travex-lite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(travex-lite PRIVATE travex::planning CLI11::CLI11)
+target_compile_options(travex-lite PRIVATE -Wall -Wextra -Wpedantic)
+
+add_executable(travex launcher/Launcher.cpp)
+target_compile_options(travex PRIVATE -Wall -Wextra -Wpedantic)
+add_dependencies(travex travex-all travex-lite)
+
+install(TARGETS travex travex-all travex-lite RUNTIME DESTINATION bin)
