@@ -135,6 +135,27 @@ class Painter {
   double lattice_cell_ = 0.3;
 };
 
+/// The small scenario's robot (paper Table 2 gaits, r_robot = 0.25 m) with the RealSense D435-like
+/// pinhole camera of world-format.md's example at `width` × `height` pixels, the world's speed
+/// noise and the small profile: shared by `tiny` and `courtyard-small`.
+inline void smallHexapod(robot::WorldSpec& s, int width, int height) {
+  s.gaits = {{"fast", 0.05, 1.10, 0.04, 0.5}, {"tall", 0.0125, 2.90, 0.07, 0.2}};
+  s.speed_noise = 0.05;
+  s.robot.footprint_radius = 0.25;
+  robot::SensorSpec& cam = s.robot.sensor;
+  cam.type = robot::SensorType::Pinhole;
+  cam.range = 2.5;
+  cam.rate_hz = 5;
+  cam.mount_height = 0.30;
+  cam.hfov_deg = 87;
+  cam.vfov_deg = 58;
+  cam.width = width;
+  cam.height = height;
+  cam.pitch_deg = 25;
+  cam.depth_noise = robot::DepthNoise{0.000611, 0.003587, 0.3515};
+  s.profile = "small";
+}
+
 /// Centre of the cell containing p (tour points sit on cell centres, never on cell edges).
 inline Position2 snap(const GridGeometry& g, const Position2& p) { return g.center(g.cellOf(p)); }
 

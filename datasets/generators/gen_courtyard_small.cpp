@@ -38,24 +38,11 @@ int main(int argc, char** argv) {
     s.name = "courtyard-small";
     s.elevation_scale = 0.001;
     s.elevation_offset = 0.0;
-    s.gaits = {{"fast", 0.05, 1.10, 0.04, 0.5}, {"tall", 0.0125, 2.90, 0.07, 0.2}};
+    smallHexapod(s, 424, 240);
     s.terrains = {{0, "pavement-gray", {1.00, 1.00}},
                   {1, "pavement-red", {1.00, 1.00}},
                   {2, "turf-green", {0.03, 0.80}},
                   {3, "turf-brown", {0.03, 0.70}}};
-    s.speed_noise = 0.05;
-    s.robot.footprint_radius = 0.25;
-    robot::SensorSpec& cam = s.robot.sensor;
-    cam.type = robot::SensorType::Pinhole;
-    cam.range = 2.5;
-    cam.rate_hz = 5;
-    cam.mount_height = 0.30;
-    cam.hfov_deg = 87;
-    cam.vfov_deg = 58;
-    cam.width = 424;
-    cam.height = 240;
-    cam.pitch_deg = 25;
-    cam.depth_noise = robot::DepthNoise{0.000611, 0.003587, 0.3515};
     const GridGeometry& g = p.geometry();
     const Position2 bl = snap(g, {1.0, 0.8}), br = snap(g, {5.0, 0.8});
     const Position2 tr = snap(g, {5.0, 4.2}), tl = snap(g, {1.0, 4.2});
@@ -63,7 +50,6 @@ int main(int argc, char** argv) {
     s.start = Pose2{bl, 0.0};
     s.has_bounds = true;
     s.bounds = {0.4, 0.4, 5.6, 4.6};  // the explored area (Figure 6's red box)
-    s.profile = "small";
     s.tours = {{"tour1", {bl, br, tr, tl, bl}}};
     robot::World w = p.build(s);
     s.tours.push_back({"tour2", randomReachablePoints(w, bl, s.bounds, 20, 0.5, 2022)});
