@@ -5,9 +5,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "travex/core/AtomicFile.hpp"
-#include "travex/core/Error.hpp"
-
 namespace travex::robot::figures {
 
 namespace {
@@ -23,31 +20,8 @@ cv::Vec3b gaitColor(GaitId g) {
   return colors[static_cast<std::size_t>(g) % 4];
 }
 
-cv::Mat colorize(const Layer& layer, float lo, float hi, int colormap) {
-  const int W = static_cast<int>(layer.rows()), H = static_cast<int>(layer.cols());
-  if (!(lo < hi)) {
-    lo = std::numeric_limits<float>::max();
-    hi = std::numeric_limits<float>::lowest();
-    for (int i = 0; i < layer.size(); ++i)
-      if (std::isfinite(layer.data()[i])) {
-        lo = std::min(lo, layer.data()[i]);
-        hi = std::max(hi, layer.data()[i]);
-      }
-    if (!(lo < hi)) hi = lo + 1.f;
-  }
-  cv::Mat gray(H, W, CV_8U), mask(H, W, CV_8U);
-  for (int iy = 0; iy < H; ++iy)
-    for (int ix = 0; ix < W; ++ix) {
-      const float v = layer(ix, iy);
-      const int r = imageRow(layer, iy);
-      mask.at<std::uint8_t>(r, ix) = std::isfinite(v) ? 255 : 0;
-      const float t = std::isfinite(v) ? std::clamp((v - lo) / (hi - lo), 0.f, 1.f) : 0.f;
-      gray.at<std::uint8_t>(r, ix) = static_cast<std::uint8_t>(std::lround(255.f * t));
-    }
-  cv::Mat out;
-  cv::applyColorMap(gray, out, colormap);
-  out.setTo(cv::Scalar(kGray[0], kGray[1], kGray[2]), mask == 0);
-  return out;
+cv::Mat colorize(const Layer& layer, float lo, float hi, mapping::Colormap colormap) {
+  return mapping::renderLayer(layer, colormap, lo < hi ? std::pair{lo, hi} : mapping::kAutoRange);
 }
 
 cv::Mat labels(const IntLayer& layer) {
@@ -77,20 +51,7 @@ cv::Mat gaits(const IntLayer& layer) {
   return out;
 }
 
-cv::Mat rgb(const Layer& r, const Layer& g, const Layer& b) {
-  const int W = static_cast<int>(r.rows()), H = static_cast<int>(r.cols());
-  cv::Mat out(H, W, CV_8UC3);
-  for (int iy = 0; iy < H; ++iy)
-    for (int ix = 0; ix < W; ++ix) {
-      cv::Vec3b c = kGray;
-      if (std::isfinite(r(ix, iy)) && std::isfinite(g(ix, iy)) && std::isfinite(b(ix, iy)))
-        c = cv::Vec3b(cv::saturate_cast<std::uint8_t>(b(ix, iy)),
-                      cv::saturate_cast<std::uint8_t>(g(ix, iy)),
-                      cv::saturate_cast<std::uint8_t>(r(ix, iy)));
-      out.at<cv::Vec3b>(H - 1 - iy, ix) = c;
-    }
-  return out;
-}
+cv::Mat rgb(const Layer& r, const Layer& g, const Layer& b) { return mapping::renderRgb(r, g, b); }
 
 cv::Mat overlay(const cv::Mat& background, const Layer& values, float lo, float hi) {
   cv::Mat dim = background * 0.45;
@@ -139,9 +100,7 @@ cv::Mat upscale(const cv::Mat& image, int scale) {
 int defaultScale(const GridGeometry& g) { return std::max(1, 600 / std::max(1, g.width)); }
 
 void writePng(const std::filesystem::path& file, const cv::Mat& image) {
-  writeAtomically(file, [&](const std::filesystem::path& tmp) {
-    if (!cv::imwrite(tmp.string(), image)) throw InvalidInput(file.string() + ": cannot write PNG");
-  });
+  mapping::writePng(image, file);
 }
 
 }  // namespace travex::robot::figures

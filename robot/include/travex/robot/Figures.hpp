@@ -1,7 +1,9 @@
 #pragma once
 // PNG figures of what the robot learned, like the paper's Figures 5 and 7: layers as colour maps
 // over the grid, class labels, the dominant descriptor colour, gaits, and paths drawn on the map.
-// Images put row 0 at the top (largest y); unknown cells (NaN) are drawn neutral gray.
+// Images put row 0 at the top (largest y). Layer colour maps, RGB images and PNG writing are
+// mapping's Render (unknown cells as its two-gray checkerboard); labels and gaits draw negative
+// values neutral gray.
 
 #include <filesystem>
 #include <opencv2/core.hpp>
@@ -10,21 +12,22 @@
 #include <vector>
 
 #include "travex/core/Grid.hpp"
+#include "travex/mapping/Render.hpp"
 
 namespace travex::robot::figures {
 
 /// BGR colour of a gait in the figures (fast red, tall purple as in the paper, then others).
 [[nodiscard]] cv::Vec3b gaitColor(GaitId g);
 
-/// A float layer through an OpenCV colour map over [lo, hi] (clamped); NaN → gray.
-/// lo ≥ hi picks the finite range of the layer.
+/// A float layer through a colour map over [lo, hi] (clamped), mapping::renderLayer; NaN →
+/// unknown checkerboard. lo ≥ hi picks the finite range of the layer.
 [[nodiscard]] cv::Mat colorize(const Layer& layer, float lo = 0.f, float hi = 0.f,
-                               int colormap = 16 /* cv::COLORMAP_VIRIDIS */);
+                               mapping::Colormap colormap = mapping::Colormap::Viridis);
 /// Integer labels in distinct colours; negative → gray.
 [[nodiscard]] cv::Mat labels(const IntLayer& layer);
 /// Gait per cell in gaitColor(); negative → gray.
 [[nodiscard]] cv::Mat gaits(const IntLayer& layer);
-/// An RGB image from three 0..255 layers; NaN → gray.
+/// An RGB image from three 0..255 layers (mapping::renderRgb); NaN → unknown checkerboard.
 [[nodiscard]] cv::Mat rgb(const Layer& r, const Layer& g, const Layer& b);
 /// `values` colour-mapped where finite, drawn over a dimmed `background` elsewhere.
 [[nodiscard]] cv::Mat overlay(const cv::Mat& background, const Layer& values, float lo, float hi);
