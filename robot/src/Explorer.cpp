@@ -276,9 +276,10 @@ void Explorer::plan() {
   const std::vector<Goal> goals = currentGoals();
   current_.reset();
   if (goals.empty()) {
-    // Only goals whose every site was set aside are left (else the run had ended): none can be
-    // pursued, which ends the run as "no reachable goal" unless the models move them.
+    // No goal to pursue, yet the run has not ended: the models are not learned (too few
+    // measured cells) or every site of their goals was set aside. Five such plans end the run.
     ++failed_plans_;
+    goalless_plan_ = true;
     controller_.stop();
     return;
   }
@@ -314,16 +315,19 @@ void Explorer::plan() {
   }
   if (seq.order.empty()) {
     ++failed_plans_;
+    goalless_plan_ = false;
     controller_.stop();
     return;
   }
   failed_plans_ = 0;
+  goalless_plan_ = false;
   const auto& first = seq.order.front();
   current_ = goals[static_cast<std::size_t>(first.goal)];
   current_site_ = sites[static_cast<std::size_t>(first.site)];
   const planning::PathResult path = planner.aStar(robotCell(), current_site_);
   if (!path.found()) {
     ++failed_plans_;
+    goalless_plan_ = false;
     current_.reset();
     controller_.stop();
     return;
@@ -458,7 +462,10 @@ bool Explorer::step() {
     return false;
   }
   if (failed_plans_ >= 5) {
-    end(false, "no reachable goal");
+    end(false, goalless_plan_ ? "no goal can be pursued: the cost models are not finished but "
+                                "offer no goal (too few measured cells to learn, or every "
+                                "site set aside) and no spatial goal is left"
+                              : "no reachable goal");
     return false;
   }
   if (sim_.now() - last_progress_ > options_.no_progress_timeout) {

@@ -195,6 +195,7 @@ class Explorer {
   Seconds last_progress_ = 0.0;
   Meters last_length_ = 0.0;
   int failed_plans_ = 0;
+  bool goalless_plan_ = false;  ///< the last failed plan had no goal at all (not unreachable)
   bool ended_ = false;
   ExplorationResult result_;
   std::vector<std::pair<Position2, GaitId>> trajectory_;
