@@ -186,8 +186,39 @@ void Explorer::refreshValid() {
   grid_.updatePassability(params_.get("obstacle_roughness"));
   known_centers_.back() = robotCell();
   if (known_centers_.size() == 1) known_centers_.push_back(robotCell());
-  valid_ = planning::validRobotPositions(grid_.passability(), geometry_,
-                                         params_.get("robot_radius"), known_centers_);
+  if (bumped_.empty()) {
+    valid_ = planning::validRobotPositions(grid_.passability(), geometry_,
+                                           params_.get("robot_radius"), known_centers_);
+    return;
+  }
+  Layer passability = grid_.passability();
+  for (const auto& c : bumped_) passability(c.x(), c.y()) = 0.0f;
+  valid_ = planning::validRobotPositions(passability, geometry_, params_.get("robot_radius"),
+                                         known_centers_);
+}
+
+void Explorer::checkBlocked() {
+  // Decision (the paper is silent): a robot pushing against an obstacle the map does not show
+  // (an edge seen too coarsely, a wall top never observed) gives the path up after
+  // kBlockedTimeout, marks the cell just beyond its footprint straight ahead as an obstacle for
+  // planning, and plans again; without this it pushes until no_progress_timeout.
+  constexpr Seconds kBlockedTimeout = 2.0;
+  if (sim_.motionState() != MotionState::Blocked || controller_.samplingActive()) {
+    blocked_since_ = -1.0;
+    return;
+  }
+  if (blocked_since_ < 0.0) blocked_since_ = sim_.now();
+  if (sim_.now() - blocked_since_ < kBlockedTimeout) return;
+  blocked_since_ = -1.0;
+  const Pose2 p = sim_.pose();
+  const double ahead = params_.get("robot_radius") + 0.5 * geometry_.resolution;
+  if (const auto c =
+          geometry_.cellAt(p.position + ahead * Position2(std::cos(p.yaw), std::sin(p.yaw))))
+    bumped_.push_back(*c);
+  ++result_.bumps;
+  current_.reset();
+  controller_.stop();
+  goal_reached_ = true;  // plan again at the next planning tick
 }
 
 void Explorer::updateSpatialGoals() {
@@ -452,6 +483,7 @@ bool Explorer::step() {
   controller_.update();
   sim_.step();
   measureCost();
+  checkBlocked();
 
   if (controller_.pathLength() > last_length_ + 0.05) {
     last_length_ = controller_.pathLength();

@@ -62,6 +62,7 @@ struct ExplorationResult {
   std::vector<int> cost_goals_reached;  ///< per gait
   std::vector<Seconds> gait_time;       ///< [s] per gait
   int stuck_events = 0;
+  int bumps = 0;  ///< paths given up because the footprint was blocked (cell marked, replanned)
   std::size_t retired_goals = 0;  ///< spatial goals retired as unobservable (method-notes §9)
   int replans = 0;                ///< goal sequencing + path planning runs
   int dropped_sites = 0;          ///< unreachable goal sites dropped (with a reason)
@@ -150,6 +151,7 @@ class Explorer {
   [[nodiscard]] std::vector<Goal> currentGoals() const;
   [[nodiscard]] std::vector<Layer> gaitCosts();
   void refreshValid();
+  void checkBlocked();
 
   std::shared_ptr<const World> world_;
   Parameters params_;
@@ -195,7 +197,9 @@ class Explorer {
   Seconds last_progress_ = 0.0;
   Meters last_length_ = 0.0;
   int failed_plans_ = 0;
-  bool goalless_plan_ = false;  ///< the last failed plan had no goal at all (not unreachable)
+  Seconds blocked_since_ = -1.0;   ///< when the robot began pushing against an obstacle, or < 0
+  std::vector<CellIndex> bumped_;  ///< cells found blocked by the footprint: obstacles for planning
+  bool goalless_plan_ = false;     ///< the last failed plan had no goal at all (not unreachable)
   bool ended_ = false;
   ExplorationResult result_;
   std::vector<std::pair<Position2, GaitId>> trajectory_;
