@@ -326,7 +326,24 @@ void Explorer::plan() {
     }
     sets.push_back(std::move(s));
   }
-  const Eigen::MatrixXd D = planner.distanceMatrix(sites);
+  Eigen::MatrixXd D = planner.distanceMatrix(sites);
+  // Decision (the paper is silent): the robot's first leg also pays for turning in place towards
+  // the site (straight-line bearing; the hexapod turns before it walks), in the same units as
+  // Eq. 4 (a cost of 1 per metre is walking at v_max, so t seconds cost t·v_max). Without it the
+  // sequencer ignores the robot's heading: on courtyard-small the proposed method spent 493 s of
+  // its exploration turning or standing against greedy's 392 s (docs/results.md).
+  {
+    const Pose2 pose = sim_.pose();
+    const Gait& gait = world_->gaits()[static_cast<std::size_t>(sim_.gait())];
+    const double v_max = params_.get("v_max");
+    for (Eigen::Index j = 1; j < D.cols(); ++j) {
+      if (!std::isfinite(D(0, j))) continue;
+      const Position2 d = geometry_.center(sites[static_cast<std::size_t>(j)]) - pose.position;
+      if (d.norm() < 0.5 * geometry_.resolution) continue;
+      const double turn = std::abs(wrapAngle(std::atan2(d.y(), d.x()) - pose.yaw));
+      D(0, j) += turn / gait.turn_rate * v_max;
+    }
+  }
   planning::GoalSequencerOptions so = planning::GoalSequencerOptions::fromParameters(params_);
   so.method = options_.method == ExplorationMethod::Greedy ? planning::SequencerMethod::Greedy
                                                            : planning::SequencerMethod::Gtsp;
