@@ -142,7 +142,14 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
   Layer valid;
   if (model) {
     g = model->geometry;
-    valid = planning::validRobotPositions(model->passability, g, params.get("robot_radius"));
+    // The tour's waypoints are valid robot positions of the world (world-format.md), so their
+    // footprints count as known: an exploration need not have mapped the few cells a waypoint at
+    // the edge of the bounds reaches outside them (3 of 25 learned models missed one on
+    // courtyard-small tour2, whose segment then failed with "goal invalid").
+    std::vector<CellIndex> waypoints;
+    for (const auto& q : tour.points) waypoints.push_back(g.cellOf(q));
+    valid =
+        planning::validRobotPositions(model->passability, g, params.get("robot_radius"), waypoints);
   } else {
     g = world->geometry();
     valid = world->validPositions();
