@@ -1,0 +1,105 @@
+// Benchmark tours: the navigators on tiny, determinism, the physical speed bound, a learned model
+// beating the baseline where the turf lies on the way, and waypoints a map did not fully cover.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "TestWorlds.hpp"
+#include "travex/core/Error.hpp"
+#include "travex/planning/Footprint.hpp"
+#include "travex/robot/Tour.hpp"
+
+namespace travex::robot {
+namespace {
+
+std::shared_ptr<const World> tiny() {
+  const std::string dir = test::worldDir("tiny");
+  if (!std::filesystem::exists(dir + "/world.yaml")) return nullptr;
+  return std::make_shared<const World>(World::load(dir));
+}
+
+Parameters paramsFor(const World& w) {
+  Parameters p(w.profile());
+  for (const auto& [name, value] : w.impliedParameters()) p.set(name, value, "world");
+  p.applyYaml(w.parameters(), "world parameters");
+  return p;
+}
+
+/// A model that knows the world exactly: its passability, and per-gait costs 1/speed relative
+/// to v_max (fast 1 on pavement, 1/0.03 on turf, capped at c_max = 20; tall 4 and 5).
+NavigationModel exactModel(const World& w) {
+  NavigationModel m;
+  m.geometry = w.geometry();
+  m.passability = w.passability();
+  for (std::size_t g = 0; g < w.gaits().size(); ++g) {
+    m.gaits.push_back(w.gaits()[g].name);
+    Layer c = m.geometry.makeLayer(0.0f);
+    for (int iy = 0; iy < m.geometry.height; ++iy)
+      for (int ix = 0; ix < m.geometry.width; ++ix) {
+        const double v = w.speedAt(static_cast<GaitId>(g), m.geometry.center(ix, iy));
+        c(ix, iy) = static_cast<float>(v > 0 ? std::min(0.05 / v, 20.0) : 20.0);
+      }
+    m.gait_costs.push_back(c);
+  }
+  return m;
+}
+
+TEST(Tour, NavigatorsReachTinysTourNoFasterThanTheSpeedBound) {
+  const auto w = tiny();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = paramsFor(*w);
+  const Tour& tour = w->tours().front();
+  const NavigationModel model = exactModel(*w);
+  const TourResult base = driveTour(w, tour, Navigator::Baseline, nullptr, p, 3);
+  const TourResult learned = driveTour(w, tour, Navigator::Learned, &model, p, 3);
+  const TourResult gaits = driveTour(w, tour, Navigator::GaitSelection, &model, p, 3);
+  for (const TourResult* r : {&base, &learned, &gaits}) {
+    ASSERT_TRUE(r->reached) << r->reason;
+    EXPECT_EQ(r->segments.size(), tour.points.size() - 1);
+    EXPECT_GE(r->total, r->path_length / (0.05 * (1 + 3 * 0.05)) - 1e-6);
+  }
+  // Segment 1 ends on turf: the model switches to the tall gait where the turf begins, the
+  // baseline only after a cost window stuck in the fast gait.
+  EXPECT_LT(learned.total, base.total);
+  EXPECT_EQ(base.stuck_events > 0, true);
+  // Deterministic for a seed.
+  const TourResult again = driveTour(w, tour, Navigator::Learned, &model, p, 3);
+  EXPECT_EQ(again.total, learned.total);
+  EXPECT_EQ(again.path_length, learned.path_length);
+}
+
+TEST(Tour, AWaypointWhoseFootprintTheMapMissedIsStillReached) {
+  const auto w = tiny();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = paramsFor(*w);
+  const Tour& tour = w->tours().front();
+  NavigationModel model = exactModel(*w);
+  // Unknown: the cells of the last waypoint's footprint on the side away from the others (as
+  // when an exploration left the cells just outside its bounds unmapped).
+  const GridGeometry& g = model.geometry;
+  const Position2 last = tour.points.back();
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const Position2 c = g.center(ix, iy);
+      if ((c - last).norm() <= 0.25 && c.x() < last.x() - 0.1) model.passability(ix, iy) = kUnknown;
+    }
+  // Without its footprint counted as known the waypoint is not a valid position of this map.
+  const CellIndex wp = g.cellOf(last);
+  ASSERT_EQ(planning::validRobotPositions(model.passability, g, 0.25)(wp.x(), wp.y()), 0.0f);
+  const TourResult r = driveTour(w, tour, Navigator::Learned, &model, p, 1);
+  EXPECT_TRUE(r.reached) << r.reason;
+}
+
+TEST(Tour, ModelNavigatorsNeedAModel) {
+  const auto w = tiny();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = paramsFor(*w);
+  EXPECT_THROW((void)driveTour(w, w->tours().front(), Navigator::Learned, nullptr, p, 1),
+               InvalidConfig);
+  EXPECT_THROW((void)parseNavigator("teleport"), InvalidConfig);
+  EXPECT_EQ(parseNavigator("gait-selection"), Navigator::GaitSelection);
+}
+
+}  // namespace
+}  // namespace travex::robot
