@@ -154,11 +154,17 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
     g = world->geometry();
     valid = world->validPositions();
   }
-  planning::CostMap cost_map =
-      navigator == Navigator::Learned
-          ? planning::CostMap::fromGaitCosts(model->gait_costs, valid, g, cm_options)
-          : planning::CostMap::flat(valid, g, cm_options);
-  const planning::GridPlanner planner(cost_map);
+  // Cells found blocked on the way (see below) are obstacles for the rest of the tour.
+  Layer passability = model ? model->passability : Layer();
+  std::vector<CellIndex> waypoint_cells;
+  for (const auto& q : tour.points) waypoint_cells.push_back(g.cellOf(q));
+  const auto makeCostMap = [&](const Layer& v) {
+    return navigator == Navigator::Learned
+               ? planning::CostMap::fromGaitCosts(model->gait_costs, v, g, cm_options)
+               : planning::CostMap::flat(v, g, cm_options);
+  };
+  planning::CostMap cost_map = makeCostMap(valid);
+  auto planner = std::make_unique<planning::GridPlanner>(cost_map);
 
   const Position2 d = tour.points[1] - tour.points[0];
   const Pose2 start{tour.points[0], std::atan2(d.y(), d.x())};
@@ -181,7 +187,7 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
         reached = true;
         break;
       }
-      const planning::PathResult path = planner.aStar(from, target);
+      const planning::PathResult path = planner->aStar(from, target);
       if (!path.found()) {
         r.reason =
             std::string("segment ") + std::to_string(i) + ": " + planning::toString(path.status);
@@ -190,12 +196,49 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
       std::vector<Position2> points;
       for (const auto& c : path.cells) points.push_back(g.center(c));
       controller.follow(points);
+      Seconds blocked_since = -1.0;
+      bool bumped = false;
       while (sim.now() - t0 < options.segment_timeout) {
         controller.update();
         sim.step();
         if (trajectory_tick.due(sim.now()))
           r.trajectory.emplace_back(sim.pose().position, sim.gait());
         if (controller.pathFinished()) break;
+        // As the explorer does (docs/decisions/explorer.md): a model's map can miss an obstacle
+        // edge (a box whose top was never seen leaves the ring of cells the world's step rule
+        // makes obstacles looking passable). Pushing against it for 2 s marks the cell just
+        // beyond the footprint ahead as an obstacle and replans the segment.
+        if (model && sim.motionState() == MotionState::Blocked) {
+          if (blocked_since < 0.0) blocked_since = sim.now();
+          if (sim.now() - blocked_since >= 2.0) {
+            const Pose2 q = sim.pose();
+            const double ahead = params.get("robot_radius") + 0.5 * g.resolution;
+            if (const auto c =
+                    g.cellAt(q.position + ahead * Position2(std::cos(q.yaw), std::sin(q.yaw))))
+              passability((*c).x(), (*c).y()) = 0.0f;
+            std::vector<CellIndex> known = waypoint_cells;
+            known.push_back(g.cellOf(q.position));  // where it stands is known
+            valid =
+                planning::validRobotPositions(passability, g, params.get("robot_radius"), known);
+            cost_map = makeCostMap(valid);
+            planner = std::make_unique<planning::GridPlanner>(cost_map);
+            ++r.bumps;
+            bumped = true;
+            break;
+          }
+        } else {
+          blocked_since = -1.0;
+        }
+      }
+      if (bumped) {
+        controller.stop();
+        --attempt;  // a bump is not one of the replans of a path that ended short
+        if (r.bumps > 200) {
+          r.reason =
+              "segment " + std::to_string(i) + ": blocked " + std::to_string(r.bumps) + " times";
+          break;
+        }
+        continue;
       }
       reached = (g.cellOf(sim.pose().position) == target).all();
       if (sim.now() - t0 >= options.segment_timeout) {

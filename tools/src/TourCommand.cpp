@@ -57,6 +57,7 @@ class TourCommand : public Command {
            {"total_s", r.total},
            {"path_length_m", r.path_length},
            {"stuck_events", r.stuck_events},
+           {"bumps", r.bumps},
            {"reached", r.reached}};
     if (!r.reached) {
       j["failed_segment"] = r.failed_segment + 1;

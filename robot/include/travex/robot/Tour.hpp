@@ -45,6 +45,7 @@ struct TourResult {
   Seconds total = 0.0;            ///< [s]
   Meters path_length = 0.0;       ///< [m]
   int stuck_events = 0;
+  int bumps = 0;  ///< paths given up against an obstacle the model's map did not show
   bool reached = true;
   int failed_segment = -1;  ///< 0-based segment that could not be completed
   std::string reason;       ///< why, when not reached
