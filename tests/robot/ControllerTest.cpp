@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "TestWorlds.hpp"
 #include "travex/robot/Controller.hpp"
@@ -13,6 +14,21 @@ std::shared_ptr<const World> tiny() { return test::share(World::load(test::world
 
 Controller::Options smallOptions() {
   return Controller::Options::fromParameters(Parameters(Profile::Small));
+}
+
+/// A cost grid of 0.1 m cells, shifted from tiny's grid: fast 1 on pavement and 20 from x = 1.3 m
+/// on (tiny's turf), tall 4 everywhere.
+std::tuple<GridGeometry, Layer, Layer> turfCostGrid() {
+  GridGeometry g;
+  g.resolution = 0.1;
+  g.origin = Position2(-0.2, -0.2);
+  g.width = 30;
+  g.height = 25;
+  Layer fast = g.makeLayer(1.0f), tall = g.makeLayer(4.0f);
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix)
+      if (g.center(ix, iy).x() >= 1.3) fast(ix, iy) = 20.0f;
+  return {g, fast, tall};
 }
 
 /// One control cycle as the explorer runs it: decide, then advance the robot.
@@ -154,15 +170,7 @@ TEST(Controller, CostModelPicksTheGaitOfTheCentreCellByDefault) {
   const auto w = tiny();
   Simulator sim(w, 5, {}, Pose2{Position2(0.525, 1.025), 0.0});
   Controller c(sim, smallOptions());  // gait_footprint_radius = 0 (small profile)
-  GridGeometry g;
-  g.resolution = 0.1;
-  g.origin = Position2(-0.2, -0.2);
-  g.width = 30;
-  g.height = 25;
-  Layer fast = g.makeLayer(1.0f), tall = g.makeLayer(4.0f);
-  for (int iy = 0; iy < g.height; ++iy)
-    for (int ix = 0; ix < g.width; ++ix)
-      if (g.center(ix, iy).x() >= 1.3) fast(ix, iy) = 20.0f;
+  auto [g, fast, tall] = turfCostGrid();
   c.useCostModel({fast, tall}, g);
   c.follow(straightLinePath(w->geometry(), {0.525, 1.025}, {2.175, 1.025}));
   double switch_x = -1;
@@ -182,16 +190,7 @@ TEST(Controller, CostModelPicksTheGaitOfTheFootprintMax) {
   Parameters paper(Profile::Small);
   paper.set("gait_footprint_radius", -1.0);  // r_robot, as the paper
   Controller c(sim, Controller::Options::fromParameters(paper));
-  // Cost grid of 0.1 m cells, shifted from the world grid: fast 1 on pavement, 20 on turf; tall 4.
-  GridGeometry g;
-  g.resolution = 0.1;
-  g.origin = Position2(-0.2, -0.2);
-  g.width = 30;
-  g.height = 25;
-  Layer fast = g.makeLayer(1.0f), tall = g.makeLayer(4.0f);
-  for (int iy = 0; iy < g.height; ++iy)
-    for (int ix = 0; ix < g.width; ++ix)
-      if (g.center(ix, iy).x() >= 1.3) fast(ix, iy) = 20.0f;
+  auto [g, fast, tall] = turfCostGrid();
   fast(0, 0) = kUnknown;  // NaN is ignored
   c.useCostModel({fast, tall}, g);
   EXPECT_EQ(c.policy(), Controller::Policy::CostModel);

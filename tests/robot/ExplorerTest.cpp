@@ -9,19 +9,6 @@
 namespace travex::robot {
 namespace {
 
-Parameters paramsFor(const World& w) {
-  Parameters p(w.profile());
-  for (const auto& [name, value] : w.impliedParameters()) p.set(name, value, "world");
-  p.applyYaml(w.parameters(), "world parameters");
-  return p;
-}
-
-std::shared_ptr<const World> tiny() {
-  const std::string dir = test::worldDir("tiny");
-  if (!std::filesystem::exists(dir + "/world.yaml")) return nullptr;
-  return std::make_shared<const World>(World::load(dir));
-}
-
 /// Median of a layer over the cells of one terrain id of the world.
 double medianOver(const Layer& cost, const World& w, int terrain_id) {
   std::vector<double> v;
@@ -35,9 +22,9 @@ double medianOver(const Layer& cost, const World& w, int terrain_id) {
 }
 
 TEST(Explorer, TinyExplorationEndsWithNoGoalsAndLearnsTurfIsCostly) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   const ExplorationResult r = e.run();
   EXPECT_TRUE(r.finished) << r.reason;
@@ -54,9 +41,9 @@ TEST(Explorer, TinyExplorationEndsWithNoGoalsAndLearnsTurfIsCostly) {
 }
 
 TEST(Explorer, GoalChangeTriggersReplanning) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 3);
   while (e.result().replans == 0 && e.step()) {
   }
@@ -73,9 +60,9 @@ TEST(Explorer, GoalChangeTriggersReplanning) {
 }
 
 TEST(Explorer, ReachingACostGoalEnforcesItsGait) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   std::optional<GaitId> pursued;
   bool checked = false;
@@ -94,9 +81,9 @@ TEST(Explorer, ReachingACostGoalEnforcesItsGait) {
 }
 
 TEST(Explorer, UnreachableUserGoalIsDroppedAndReported) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   // A goal in the image corner: no valid robot position (the footprint leaves the images).
   e.addUserGoal({CellIndex(0, 0)});
@@ -114,7 +101,7 @@ TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   s.terrains = {{0, "glue", {0.0, 0.0}}};
   const auto w =
       test::share(test::makeWorld(s, 60, 60, 0.05, [](const Position2&) { return 0.0; }));
-  Parameters p = paramsFor(*w);
+  Parameters p = test::worldParameters(*w);
   p.set("no_progress_timeout", 120.0);
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   const ExplorationResult r = e.run();

@@ -19,19 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::shared_ptr<const World> tiny() {
-  const std::string dir = test::worldDir("tiny");
-  if (!fs::exists(dir + "/world.yaml")) return nullptr;
-  return std::make_shared<const World>(World::load(dir));
-}
-
-Parameters paramsFor(const World& w) {
-  Parameters p(w.profile());
-  for (const auto& [name, value] : w.impliedParameters()) p.set(name, value, "world");
-  p.applyYaml(w.parameters(), "world parameters");
-  return p;
-}
-
 /// A map on the world's own grid holding the true elevation where `known(ix, iy)`.
 template <typename Known>
 mapping::MapLayers truthMap(const World& w, Known&& known, float offset = 0.0f) {
@@ -49,7 +36,7 @@ mapping::MapLayers truthMap(const World& w, Known&& known, float offset = 0.0f) 
 }
 
 TEST(MapEvaluation, CoverageOnTinyIsAHandCount) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
   // tiny: 50 x 40 cells of 0.05 m, bounds [0.25, 2.25] x [0.25, 1.75]. Cell centres inside the
   // bounds: x 0.275…2.225 (ix 5..44, 40 columns), y 0.275…1.725 (iy 5..34, 30 rows): 1200 cells.
@@ -67,7 +54,7 @@ TEST(MapEvaluation, CoverageOnTinyIsAHandCount) {
 }
 
 TEST(MapEvaluation, AShiftedMapShowsItsBias) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
   const auto map = truthMap(
       *w, [](int, int) { return true; }, 0.07f);
@@ -79,9 +66,9 @@ TEST(MapEvaluation, AShiftedMapShowsItsBias) {
 }
 
 TEST(MapEvaluation, TheExplorersMapOfTinyIsWithinTwoCentimetres) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   Explorer explorer(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   const ExplorationResult r = explorer.run();
   ASSERT_TRUE(r.finished) << r.reason;
@@ -135,7 +122,7 @@ NavigationModel constantModel(const World& w, const std::vector<std::vector<floa
 }
 
 TEST(MapEvaluation, CostAgreementOfHandMadeModels) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
   // tiny: pavement (index 0) speeds fast 1, tall 1; turf fast 0.03, tall 0.8. True relative
   // costs: fast 20 and 666.7 s/m (ratio 33.3), tall 80 and 100 (ratio 1.25).

@@ -2,6 +2,7 @@
 // In-memory worlds for the robot tests: analytic layouts (a plane, a wall, a step) built through
 // World::create, so each test knows the exact ground truth.
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -61,6 +62,22 @@ inline World makeWorld(WorldSpec spec, int W, int H, double res, const Elevation
 
 inline std::shared_ptr<const World> share(World w) {
   return std::make_shared<const World>(std::move(w));
+}
+
+/// datasets/worlds/tiny, or nullptr when it is missing (the caller skips).
+inline std::shared_ptr<const World> tinyWorld() {
+  const std::string dir = worldDir("tiny");
+  if (!std::filesystem::exists(dir + "/world.yaml")) return nullptr;
+  return share(World::load(dir));
+}
+
+/// The parameters a CLI run on `w` gets without flags: its profile, the values its own keys
+/// imply, then its `parameters:` node (cli.md precedence).
+inline Parameters worldParameters(const World& w) {
+  Parameters p(w.profile());
+  for (const auto& [name, value] : w.impliedParameters()) p.set(name, value, "world");
+  p.applyYaml(w.parameters(), "world parameters");
+  return p;
 }
 
 }  // namespace travex::robot::test

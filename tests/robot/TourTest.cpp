@@ -13,19 +13,6 @@
 namespace travex::robot {
 namespace {
 
-std::shared_ptr<const World> tiny() {
-  const std::string dir = test::worldDir("tiny");
-  if (!std::filesystem::exists(dir + "/world.yaml")) return nullptr;
-  return std::make_shared<const World>(World::load(dir));
-}
-
-Parameters paramsFor(const World& w) {
-  Parameters p(w.profile());
-  for (const auto& [name, value] : w.impliedParameters()) p.set(name, value, "world");
-  p.applyYaml(w.parameters(), "world parameters");
-  return p;
-}
-
 /// A model that knows the world exactly: its passability, and per-gait costs 1/speed relative
 /// to v_max (fast 1 on pavement, 1/0.03 on turf, capped at c_max = 20; tall 4 and 5).
 NavigationModel exactModel(const World& w) {
@@ -46,9 +33,9 @@ NavigationModel exactModel(const World& w) {
 }
 
 TEST(Tour, NavigatorsReachTinysTourNoFasterThanTheSpeedBound) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   const Tour& tour = w->tours().front();
   const NavigationModel model = exactModel(*w);
   const TourResult base = driveTour(w, tour, Navigator::Baseline, nullptr, p, 3);
@@ -70,9 +57,9 @@ TEST(Tour, NavigatorsReachTinysTourNoFasterThanTheSpeedBound) {
 }
 
 TEST(Tour, AWaypointWhoseFootprintTheMapMissedIsStillReached) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   const Tour& tour = w->tours().front();
   NavigationModel model = exactModel(*w);
   // Unknown: the cells of the last waypoint's footprint on the side away from the others (as
@@ -92,9 +79,9 @@ TEST(Tour, AWaypointWhoseFootprintTheMapMissedIsStillReached) {
 }
 
 TEST(Tour, ModelNavigatorsNeedAModel) {
-  const auto w = tiny();
+  const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
-  const Parameters p = paramsFor(*w);
+  const Parameters p = test::worldParameters(*w);
   EXPECT_THROW((void)driveTour(w, w->tours().front(), Navigator::Learned, nullptr, p, 1),
                InvalidConfig);
   EXPECT_THROW((void)parseNavigator("teleport"), InvalidConfig);
