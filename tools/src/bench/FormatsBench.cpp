@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -111,31 +112,40 @@ void writePcd(const std::string& path, const ColoredCloud& c) {
   }
 }
 
-/// LAS 1.2, point format 3, written in blocks (so 10⁷ points need no 340 MB buffer).
-void writeLas(const std::string& path, std::size_t n, std::uint64_t seed) {
-  std::ofstream out(path, std::ios::binary);
-  unsigned char h[227] = {};
-  auto put = [&](std::size_t at, const auto& v) { std::memcpy(h + at, &v, sizeof v); };
-  std::memcpy(h, "LASF", 4);
+/// A LAS 1.2 public header (227 bytes, no VLRs) for `n` records of point `format` and
+/// `record_length` bytes, scale 1 mm, offset (x0, y0, z0) and the given bounds.
+std::array<unsigned char, 227> las12Header(unsigned char format, std::uint16_t record_length,
+                                           std::size_t n, double x0, double y0, double z0,
+                                           double xmax, double ymax, double zmin, double zmax) {
+  std::array<unsigned char, 227> h{};
+  auto put = [&](std::size_t at, const auto& v) { std::memcpy(h.data() + at, &v, sizeof v); };
+  std::memcpy(h.data(), "LASF", 4);
   h[24] = 1;
   h[25] = 2;
   put(94, std::uint16_t{227});
   put(96, std::uint32_t{227});
-  h[104] = 3;
-  put(105, std::uint16_t{34});
+  h[104] = format;
+  put(105, record_length);
   put(107, static_cast<std::uint32_t>(n));
-  const double scale = 0.001, ox = 652000.0, oy = 5412000.0, oz = 200.0;
-  for (int a = 0; a < 3; ++a) put(131 + 8 * a, scale);
-  put(155, ox);
-  put(163, oy);
-  put(171, oz);
-  put(179, ox + 2000.0);
-  put(187, ox);
-  put(195, oy + 2000.0);
-  put(203, oy);
-  put(211, oz + 100.0);
-  put(219, oz);
-  out.write(reinterpret_cast<const char*>(h), sizeof h);
+  for (int a = 0; a < 3; ++a) put(131 + 8 * a, 0.001);
+  put(155, x0);
+  put(163, y0);
+  put(171, z0);
+  put(179, xmax);
+  put(187, x0);
+  put(195, ymax);
+  put(203, y0);
+  put(211, zmax);
+  put(219, zmin);
+  return h;
+}
+
+/// LAS 1.2, point format 3, written in blocks (so 10⁷ points need no 340 MB buffer).
+void writeLas(const std::string& path, std::size_t n, std::uint64_t seed) {
+  std::ofstream out(path, std::ios::binary);
+  const double ox = 652000.0, oy = 5412000.0, oz = 200.0;
+  const auto h = las12Header(3, 34, n, ox, oy, oz, ox + 2000.0, oy + 2000.0, oz, oz + 100.0);
+  out.write(reinterpret_cast<const char*>(h.data()), h.size());
   auto rng = makeRng(seed, "bench-formats-las");
   std::vector<unsigned char> block(34 * 65536);
   for (std::size_t done = 0; done < n;) {
@@ -274,27 +284,10 @@ constexpr double kTerrainSize = 100.0;
 void writeTerrain(const std::string& las, const std::string& pcd, std::size_t n,
                   std::uint64_t seed) {
   std::ofstream lo(las, std::ios::binary), po(pcd, std::ios::binary);
-  unsigned char h[227] = {};
-  auto put = [&](std::size_t at, const auto& v) { std::memcpy(h + at, &v, sizeof v); };
-  std::memcpy(h, "LASF", 4);
-  h[24] = 1;
-  h[25] = 2;
-  put(94, std::uint16_t{227});
-  put(96, std::uint32_t{227});
-  h[104] = 2;
-  put(105, std::uint16_t{26});
-  put(107, static_cast<std::uint32_t>(n));
-  for (int a = 0; a < 3; ++a) put(131 + 8 * a, 0.001);
-  put(155, kTerrainX0);
-  put(163, kTerrainY0);
-  put(171, kTerrainZ0);
-  put(179, kTerrainX0 + kTerrainSize);
-  put(187, kTerrainX0);
-  put(195, kTerrainY0 + kTerrainSize);
-  put(203, kTerrainY0);
-  put(211, kTerrainZ0 + 2.0);
-  put(219, kTerrainZ0 - 2.0);
-  lo.write(reinterpret_cast<const char*>(h), sizeof h);
+  const auto h =
+      las12Header(2, 26, n, kTerrainX0, kTerrainY0, kTerrainZ0, kTerrainX0 + kTerrainSize,
+                  kTerrainY0 + kTerrainSize, kTerrainZ0 - 2.0, kTerrainZ0 + 2.0);
+  lo.write(reinterpret_cast<const char*>(h.data()), h.size());
   po << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 "
         "4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH "
      << n << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA binary\n";
