@@ -147,7 +147,7 @@ SpatialGoalOptions SpatialGoalOptions::fromParameters(const Parameters& p) {
 SpatialGoals::SpatialGoals(const SpatialGoalOptions& options) : options_(options) {}
 
 Layer SpatialGoals::computeCellGain(const ElevationGrid& grid,
-                                    const std::array<double, 4>& bounds_xyxy) {
+                                    const std::array<double, 4>& bounds_xyxy, int min_patch_cells) {
   const auto& g = grid.geometry();
   const int w = g.width, hgt = g.height;
   const float* h = grid.elevation().data();
@@ -168,6 +168,15 @@ Layer SpatialGoals::computeCellGain(const ElevationGrid& grid,
           if ((nx != ix || ny != iy) && !std::isfinite(h[ny * w + nx])) ++k;
       o[i] = static_cast<float>(k + 1) / 9.0f;  // Eq. 10
     }
+  }
+  if (min_patch_cells > 1) {
+    cv::Mat mask(hgt, w, CV_8U), labels, stats, centroids;
+    for (int i = 0; i < w * hgt; ++i) mask.data[i] = o[i] > 0.0f ? 255 : 0;
+    cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    const auto* lab = labels.ptr<std::int32_t>();
+    for (int i = 0; i < w * hgt; ++i)
+      if (lab[i] > 0 && stats.at<std::int32_t>(lab[i], cv::CC_STAT_AREA) < min_patch_cells)
+        o[i] = 0.0f;
   }
   return out;
 }
@@ -616,7 +625,12 @@ std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const L
                         std::to_string(bounds_xyxy[2]) + ", " + std::to_string(bounds_xyxy[3]) +
                         ")");
   bounds_ = bounds_xyxy;
-  cell_gain_ = computeCellGain(grid, bounds_xyxy);
+  // Decision: method-notes §3 drops informative patches under c_min_cells by clustering the
+  // candidate cells, which works for a 2.5 m sensor; with the large scenario's 10 m ring, one
+  // unknown speck gives hundreds of candidates gain, so a robot chased specks between turf tufts
+  // for 2500 s of one run. The rule is applied to the unknown cells themselves, with the same
+  // c_min_cells.
+  cell_gain_ = computeCellGain(grid, bounds_xyxy, options_.cluster_min_cells);
   information_gain_ = computeInformationGain(grid, cell_gain_, candidates);
   goals_ = clusterRepresentatives(information_gain_,
                                   options_.cluster_radius / grid.geometry().resolution,
@@ -625,7 +639,7 @@ std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const L
 }
 
 void SpatialGoals::retire(const CellIndex& goal, ElevationGrid& grid) {
-  const Layer gain = computeCellGain(grid, bounds_);
+  const Layer gain = computeCellGain(grid, bounds_, options_.cluster_min_cells);
   std::vector<CellIndex> cells;
   forEachObservable(grid, gain, sensingCell(grid, goal),
                     [&](const CellIndex& c, float) { cells.push_back(c); });

@@ -8,6 +8,7 @@
 #include "travex/perception/NoiseModel.hpp"
 #include "travex/planning/Footprint.hpp"
 #include "travex/planning/GridPlanner.hpp"
+#include "travex/robot/Bump.hpp"
 
 namespace travex::robot {
 
@@ -200,7 +201,7 @@ void Explorer::refreshValid() {
 void Explorer::checkBlocked() {
   // Decision (the paper is silent): a robot pushing against an obstacle the map does not show
   // (an edge seen too coarsely, a wall top never observed) gives the path up after
-  // kBlockedTimeout, marks the cell just beyond its footprint straight ahead as an obstacle for
+  // kBlockedTimeout, marks the cells it touches (RobotInterface::contacts) as obstacles for
   // planning, and plans again; without this it pushes until no_progress_timeout.
   constexpr Seconds kBlockedTimeout = 2.0;
   if (sim_.motionState() != MotionState::Blocked || controller_.samplingActive()) {
@@ -210,11 +211,8 @@ void Explorer::checkBlocked() {
   if (blocked_since_ < 0.0) blocked_since_ = sim_.now();
   if (sim_.now() - blocked_since_ < kBlockedTimeout) return;
   blocked_since_ = -1.0;
-  const Pose2 p = sim_.pose();
-  const double ahead = params_.get("robot_radius") + 0.5 * geometry_.resolution;
-  if (const auto c =
-          geometry_.cellAt(p.position + ahead * Position2(std::cos(p.yaw), std::sin(p.yaw))))
-    bumped_.push_back(*c);
+  for (const auto& c : bumpedCells(sim_, geometry_, params_.get("robot_radius")))
+    bumped_.push_back(c);
   ++result_.bumps;
   current_.reset();
   controller_.stop();

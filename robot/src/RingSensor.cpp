@@ -6,9 +6,21 @@
 
 namespace travex::robot {
 namespace {
-/// [m] the occlusion ray stops this short of the cell centre, so the cell's own top square does
-/// not occlude it (float precision at 100 m is ~10 µm).
+/// [m] the occlusion ray stops this short of where it enters the target cell's column (float
+/// precision at 100 m is ~10 µm).
 constexpr double kShort = 1e-3;
+
+/// Distance along the unit ray o + t·u to where it enters the vertical column over the square of
+/// half-width `half` around `c` (0 when o is inside it).
+double columnEntry(const Position3& o, const Eigen::Vector3d& u, const Position2& c, double half) {
+  double t = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    if (std::abs(u[a]) < 1e-12) continue;  // parallel to the slab: inside it (o is above c's row)
+    const double t1 = (c[a] - half - o[a]) / u[a], t2 = (c[a] + half - o[a]) / u[a];
+    t = std::max(t, std::min(t1, t2));
+  }
+  return t;
+}
 }  // namespace
 
 RingSensor::RingSensor(std::shared_ptr<const World> world,
@@ -33,15 +45,23 @@ perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stam
   cells_.clear();
   dirs_.clear();
   dist_.clear();
+  ends_.clear();
   for (int iy = std::max(0, lo.y()); iy <= std::min(g.height - 1, hi.y()); ++iy)
     for (int ix = std::max(0, lo.x()); ix <= std::min(g.width - 1, hi.x()); ++ix) {
       const Position2 c = g.center(ix, iy);
       const Eigen::Vector3d d(c.x() - o.x(), c.y() - o.y(), z(ix, iy) - o.z());
       const double dist = d.norm();
       if (dist > range || dist <= kShort) continue;
+      // Decision (world-format.md: "no terrain between sensor and cell centre"): the occlusion
+      // ray ends where it enters the cell's own column, so the cell's own side face does not hide
+      // its top. A 1 m wall seen from a 0.3 m sensor then shows its nearest cells at their
+      // elevation; with the ray run to the centre, every cell above the sensor stayed unseen.
+      const Eigen::Vector3d u = d / dist;
+      const double entry = std::min(columnEntry(o, u, c, 0.5 * g.resolution), dist);
       cells_.push_back(g.linear(ix, iy));
-      dirs_.push_back((d / dist).cast<float>());
-      dist_.push_back(static_cast<float>(dist - kShort));
+      dirs_.push_back(u.cast<float>());
+      dist_.push_back(static_cast<float>(std::max(entry - kShort, 1e-4)));
+      ends_.push_back(dist);
     }
   scene_->occluded(o, dirs_, dist_, blocked_, mode_);
 
@@ -58,7 +78,7 @@ perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stam
     if (blocked_[i]) continue;
     const CellIndex c = g.fromLinear(cells_[i]);
     const Position3 p(g.center(c).x(), g.center(c).y(), z(c.x(), c.y()));
-    const double dist = dist_[i] + kShort;
+    const double dist = ends_[i];
     const double f = noiseFactor(dist);
     cloud.points.push_back(f == 1.0 ? p : Position3(o + f * (p - o)));
     cloud.colors.push_back(colors[static_cast<std::size_t>(cells_[i])]);

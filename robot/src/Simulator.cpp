@@ -63,6 +63,28 @@ void Simulator::command(const std::vector<Position2>& path, GaitId gait) {
     hexapod_.setPath(path);
 }
 
+std::vector<Position2> Simulator::contacts() const {
+  std::vector<Position2> out;
+  if (hexapod_.state() != MotionState::Blocked) return out;
+  const GridGeometry& g = world_->geometry();
+  const Pose2& truth = hexapod_.pose();
+  const double reach = world_->robot().footprint_radius + 0.5 * g.resolution;
+  const Position2 heading(std::cos(truth.yaw), std::sin(truth.yaw));
+  const CellIndex lo = g.cellOf(truth.position - Position2::Constant(reach));
+  const CellIndex hi = g.cellOf(truth.position + Position2::Constant(reach));
+  const Layer& pass = world_->passability();
+  const double dyaw = estimate_.yaw - truth.yaw, c = std::cos(dyaw), s = std::sin(dyaw);
+  for (int iy = std::max(lo.y(), 0); iy <= std::min(hi.y(), g.height - 1); ++iy)
+    for (int ix = std::max(lo.x(), 0); ix <= std::min(hi.x(), g.width - 1); ++ix) {
+      if (pass(ix, iy) >= 0.5f) continue;
+      const Position2 d = g.center(ix, iy) - truth.position;
+      if (d.norm() > reach || d.dot(heading) <= 0.0) continue;
+      out.emplace_back(estimate_.position.x() + c * d.x() - s * d.y(),
+                       estimate_.position.y() + s * d.x() + c * d.y());
+    }
+  return out;
+}
+
 bool Simulator::sensorDue() const { return now() + 1e-9 >= next_frame_; }
 
 perception::ColoredCloud Simulator::sense() {

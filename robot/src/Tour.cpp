@@ -11,6 +11,7 @@
 #include "travex/planning/CostMap.hpp"
 #include "travex/planning/Footprint.hpp"
 #include "travex/planning/GridPlanner.hpp"
+#include "travex/robot/Bump.hpp"
 #include "travex/robot/Controller.hpp"
 #include "travex/robot/Simulator.hpp"
 
@@ -206,16 +207,14 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
         if (controller.pathFinished()) break;
         // As the explorer does (docs/decisions/explorer.md): a model's map can miss an obstacle
         // edge (a box whose top was never seen leaves the ring of cells the world's step rule
-        // makes obstacles looking passable). Pushing against it for 2 s marks the cell just
-        // beyond the footprint ahead as an obstacle and replans the segment.
+        // makes obstacles looking passable). Pushing against it for 2 s marks the cells it
+        // touches as obstacles and replans the segment.
         if (model && sim.motionState() == MotionState::Blocked) {
           if (blocked_since < 0.0) blocked_since = sim.now();
           if (sim.now() - blocked_since >= 2.0) {
             const Pose2 q = sim.pose();
-            const double ahead = params.get("robot_radius") + 0.5 * g.resolution;
-            if (const auto c =
-                    g.cellAt(q.position + ahead * Position2(std::cos(q.yaw), std::sin(q.yaw))))
-              passability((*c).x(), (*c).y()) = 0.0f;
+            for (const auto& c : bumpedCells(sim, g, params.get("robot_radius")))
+              passability(c.x(), c.y()) = 0.0f;
             std::vector<CellIndex> known = waypoint_cells;
             known.push_back(g.cellOf(q.position));  // where it stands is known
             valid =

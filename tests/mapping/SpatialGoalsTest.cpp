@@ -86,6 +86,34 @@ TEST(SpatialGoals, CellGainOnAKnownBorder) {
   }
 }
 
+TEST(SpatialGoals, CellGainDropsUnknownPatchesSmallerThanTheMinimum) {
+  // Known 20 × 20 ground with unknown patches: a 3 × 3 speck joined by a corner to an L of 4
+  // cells (8-connected: 13 cells), a 2 × 5 patch (10 cells) and a lone 3 × 3 speck (9 cells).
+  const GridGeometry g{1.0, Position2::Zero(), 20, 20};
+  auto unknown = [](int ix, int iy) {
+    const bool speck = ix >= 2 && ix <= 4 && iy >= 2 && iy <= 4;
+    const bool patch = ix >= 10 && ix <= 11 && iy >= 10 && iy <= 14;
+    const bool lone = ix >= 15 && ix <= 17 && iy >= 2 && iy <= 4;  // 9 cells, alone
+    const bool corner = (ix == 5 && iy == 5) || (ix >= 6 && ix <= 8 && iy == 6);
+    return speck || patch || lone || corner;
+  };
+  const auto grid = makeGrid(g, [&](int ix, int iy) { return unknown(ix, iy) ? NAN : 0.0; });
+  const Layer all = SpatialGoals::computeCellGain(grid, kNoBounds);
+  const Layer cg = SpatialGoals::computeCellGain(grid, kNoBounds, 10);
+  int kept = 0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      EXPECT_EQ(all(ix, iy) > 0.0f, unknown(ix, iy));
+      const bool lone = ix >= 15 && ix <= 17 && iy >= 2 && iy <= 4;
+      if (lone)
+        EXPECT_EQ(cg(ix, iy), 0.0f) << ix << "," << iy;  // 9 < 10 cells
+      else
+        EXPECT_EQ(cg(ix, iy), all(ix, iy)) << ix << "," << iy;  // 13 and 10 cells stay
+      kept += cg(ix, iy) > 0.0f;
+    }
+  EXPECT_EQ(kept, 13 + 10);
+}
+
 TEST(SpatialGoals, ModelGainOnAKnownBorderIsHandComputed) {
   // Flat known ground for ix ≤ 3; r_sensor = 2 cells: the disc around (3, 3) holds the unknown
   // cells (4, 2), (4, 3), (4, 4) with I_cell = 6/9 each and (5, 3) with I_cell = 1 → I_model = 3.

@@ -99,6 +99,39 @@ TEST(Simulator, CommandsAndStartValidation) {
   EXPECT_THROW(Simulator(w, 1, {}, Pose2{Position2(0.05, 0.05), 0.0}), InvalidInput);
 }
 
+TEST(Simulator, ContactsAreTheObstacleCellsAheadOfABlockedRobot) {
+  // Flat 4 m × 2 m ground with a wall of cells x ∈ [2.0, 2.2) (obstacle by the world's step
+  // rule); the robot walks east into it.
+  const auto w =
+      test::share(test::makeWorld(test::exampleSpec(), 40, 20, 0.1, [](const Position2& p) {
+        return p.x() > 2.0 && p.x() < 2.2 ? 0.5 : 0.0;
+      }));
+  Simulator sim(w, 1, {}, Pose2{Position2(1.05, 1.05), 0.0});
+  EXPECT_TRUE(sim.contacts().empty());
+  sim.command({Position2(3.05, 1.05)}, 0);
+  for (int i = 0; i < 600 && sim.motionState() != MotionState::Blocked; ++i) sim.step();
+  ASSERT_EQ(sim.motionState(), MotionState::Blocked);
+  const auto contacts = sim.contacts();
+  ASSERT_FALSE(contacts.empty());
+  const GridGeometry& g = w->geometry();
+  const double reach = w->robot().footprint_radius + 0.5 * g.resolution;
+  bool straight_ahead = false;
+  for (const auto& c : contacts) {
+    const CellIndex cell = g.cellOf(c);
+    EXPECT_LT(w->passability()(cell.x(), cell.y()), 0.5f);  // an obstacle cell of the world
+    EXPECT_LT((c - g.center(cell)).norm(), 1e-9);           // at its centre
+    EXPECT_LE((c - sim.truePose().position).norm(), reach + 1e-9);
+    EXPECT_GT(c.x(), sim.truePose().position.x());  // in front
+    straight_ahead |= std::abs(c.y() - 1.05) < 1e-9;
+  }
+  EXPECT_TRUE(straight_ahead);
+  // Walking away clears them.
+  sim.command({Position2(1.05, 1.05)}, 0);
+  for (int i = 0; i < 40; ++i) sim.step();
+  EXPECT_NE(sim.motionState(), MotionState::Blocked);
+  EXPECT_TRUE(sim.contacts().empty());
+}
+
 TEST(Ticker, FiresOncePerPeriodAndTable4Rates) {
   Ticker t(5.0);
   int fired = 0;

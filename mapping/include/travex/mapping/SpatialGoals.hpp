@@ -88,8 +88,12 @@ class SpatialGoals {
 
   /// Eq. 10: I_cell(ν') = (k(ν')+1)/9 for unknown cells inside the bounds that are not marked
   /// unobservable, k = unknown cells among the 8 neighbours inside the grid; 0 elsewhere.
+  /// Such cells in an 8-connected patch of fewer than `min_patch_cells` (noise holes, occluded
+  /// specks between turf tufts) count 0 too (method-notes §3: "informative patches smaller than
+  /// 10 cells are dropped"; see identify()).
   [[nodiscard]] static Layer computeCellGain(const ElevationGrid& grid,
-                                             const std::array<double, 4>& bounds_xyxy);
+                                             const std::array<double, 4>& bounds_xyxy,
+                                             int min_patch_cells = 1);
 
   /// Eq. 11 by the radial viewshed for every active candidate (the fast path of identify).
   [[nodiscard]] Layer computeInformationGain(const ElevationGrid& grid, const Layer& cell_gain,

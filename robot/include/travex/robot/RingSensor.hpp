@@ -9,8 +9,9 @@
 namespace travex::robot {
 
 /// One return per world cell whose centre (at its elevation) lies within `range` (Euclidean) of
-/// the sensor origin and is visible from it: no surface between the origin and the cell centre,
-/// tested by an Embree occlusion ray that stops 1 mm short of the centre. The return is the cell
+/// the sensor origin and is visible from it: no surface of another cell between the origin and
+/// the cell centre, tested by an Embree occlusion ray that stops 1 mm before it enters the cell's
+/// own column (so a raised cell's side face does not hide its top). The return is the cell
 /// centre at its elevation, with the cell's colour and `depth_noise` (d = the distance) along the
 /// ray if given. Points are ordered by cell linear index. Cost: O(cells in range · log triangles).
 class RingSensor : public Sensor {
@@ -28,7 +29,8 @@ class RingSensor : public Sensor {
  private:
   std::vector<int> cells_;
   std::vector<Eigen::Vector3f> dirs_;
-  std::vector<float> dist_;
+  std::vector<float> dist_;  // occlusion ray lengths (to the target cell's column)
+  std::vector<double> ends_;  // distances to the target cells' top centres
   std::vector<std::uint8_t> blocked_;
 };
 

@@ -38,6 +38,9 @@ class RobotInterface {
   [[nodiscard]] virtual MotionState motionState() const = 0;
   /// The last control step's motion (poses from the localisation), for cost measurement.
   [[nodiscard]] virtual const MotionSample& lastMotion() const = 0;
+  /// Where the footprint touches an obstacle [m, map frame], when motionState() is Blocked (the
+  /// contact a legged robot's feet or a bumper report); empty otherwise.
+  [[nodiscard]] virtual std::vector<Position2> contacts() const = 0;
 
   /// Whether a new sensor frame is due (the sensor's rate_hz on the robot's clock).
   [[nodiscard]] virtual bool sensorDue() const = 0;

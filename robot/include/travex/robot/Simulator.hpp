@@ -94,6 +94,10 @@ class Simulator : public RobotInterface {
   }
   [[nodiscard]] MotionState motionState() const override { return hexapod_.state(); }
   [[nodiscard]] const MotionSample& lastMotion() const override { return last_; }
+  /// The centres of the world's obstacle cells within r_robot + d_ν/2 of the true position and in
+  /// front of the robot (less than 90° from its heading), when the last step was blocked;
+  /// expressed through the localisation like sensor frames.
+  [[nodiscard]] std::vector<Position2> contacts() const override;
   [[nodiscard]] bool sensorDue() const override;
   [[nodiscard]] perception::ColoredCloud sense() override;
 
