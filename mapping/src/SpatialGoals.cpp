@@ -132,6 +132,16 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
   std::memcpy(out + 8, &acc1, sizeof acc1);
 }
 
+/// The height above which a ray passes a known cell unblocked (method-notes §2): h − kσ_h, so
+/// that noise on smooth ground does not hide what lies beyond; but an obstacle cell (passability
+/// 0: a step above ρ_obstacle, a wall or box edge) blocks at its full height h. Decision: with the
+/// tolerance, a sensor below a wall top "saw" over a 1 m wall whose near cells were mapped at
+/// 1 m ± 5 mm to the unknown cells behind it (assumed at the last known elevation, 1 m), so every
+/// candidate outside courtyard-large's building gained from its far wall column and rooms.
+inline float blockerHeight(float h, float var, float pass, float k) {
+  return pass == 0.0f ? h : h - k * std::sqrt(std::max(var, 0.0f));
+}
+
 }  // namespace
 
 SpatialGoalOptions SpatialGoalOptions::fromParameters(const Parameters& p) {
@@ -355,6 +365,7 @@ void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_ga
   pad_blk_.assign(n, nan);
   const float* h = grid.elevation().data();
   const float* var = grid.elevationVariance().data();
+  const float* pass = grid.passability().data();
   const float* cg = cell_gain.data();
   const auto k = static_cast<float>(options_.blocker_sigmas);
   for (int iy = 0; iy < g.height; ++iy)
@@ -363,7 +374,7 @@ void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_ga
       const std::size_t p = paddedIndex(ix + pad_, iy + pad_);
       if (std::isfinite(h[i])) {
         pad_hg_[p] = h[i];
-        pad_blk_[p] = h[i] - k * std::sqrt(std::max(var[i], 0.0f));
+        pad_blk_[p] = blockerHeight(h[i], var[i], pass[i], k);
       } else {
         pad_hg_[p] = cg[i];
       }
@@ -531,6 +542,7 @@ bool SpatialGoals::observable(const ElevationGrid& grid, const CellIndex& from,
   if (!grid.isKnown(from) || !g.contains(to)) return false;
   const float* h = grid.elevation().data();
   const float* var = grid.elevationVariance().data();
+  const float* pass = grid.passability().data();
   const float h0 = h[g.linear(from)];
   const float zo = h0 + static_cast<float>(options_.camera_height);
   const auto k = static_cast<float>(options_.blocker_sigmas);
@@ -549,7 +561,7 @@ bool SpatialGoals::observable(const ElevationGrid& grid, const CellIndex& from,
     if (!g.contains(x, y)) return true;  // outside the grid: unknown, does not block
     const int i = g.linear(x, y);
     if (std::isfinite(h[i])) {
-      const float bs = (h[i] - k * std::sqrt(std::max(var[i], 0.0f)) - zo) * is;
+      const float bs = (blockerHeight(h[i], var[i], pass[i], k) - zo) * is;
       if (bs > max_slope) max_slope = bs;
       last_h = h[i];
     }

@@ -216,6 +216,37 @@ TEST(SpatialGoals, LowObstaclesAndTheTwoSigmaRule) {
   EXPECT_FALSE(goals.observable(tall, CellIndex(2, 2), CellIndex(20, 2)));
 }
 
+TEST(SpatialGoals, AnObstacleTopBlocksWithoutTheTwoSigmaTolerance) {
+  // A 1 m wall (one cell, ix = 25) mapped with σ_h ≈ 0.032 m, unknown ground behind it, a 0.3 m
+  // sensor 2.4 m before the wall: the ray to the first unknown cell (assumed at the wall's 1 m)
+  // passes the wall at ≈ 0.97 m, below its top but above h − 2σ ≈ 0.94 m.
+  const GridGeometry g{0.1, Position2::Zero(), 40, 5};
+  ElevationGrid grid(g, {});
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix <= 25; ++ix) {
+      const Position2 p = g.center(ix, iy);
+      grid.addPoint({p.x(), p.y(), ix == 25 ? 1.0 : 0.0}, 1e-3f, nullptr, 0.0);
+    }
+  grid.endCloud();
+  SpatialGoalOptions opt;
+  opt.sensor_range = 3.0;
+  SpatialGoals goals(opt);
+  const CellIndex from(1, 2), behind(26, 2);
+  // Before passability is known the wall is just noisy ground: the tolerance lets the ray over.
+  EXPECT_TRUE(goals.observable(grid, from, behind));
+  grid.updatePassability(0.1);  // the 1 m step makes the wall an obstacle
+  ASSERT_EQ(grid.passability()(25, 2), 0.0f);
+  EXPECT_FALSE(goals.observable(grid, from, behind));
+  // The fast path agrees: nothing behind the wall counts from `from`.
+  goals.identify(grid, onlyCandidate(g, from.x(), from.y()), kNoBounds);
+  int seen_behind = 0;
+  goals.forEachObservable(grid, goals.cellGain(), from, [&](const CellIndex& c, float) {
+    if (c.x() > 25) ++seen_behind;
+  });
+  EXPECT_EQ(seen_behind, 0);
+  EXPECT_EQ(goals.informationGain()(from.x(), from.y()), 0.0f);
+}
+
 TEST(SpatialGoals, UnknownCellsOutsideTheBoundsNeverCount) {
   const GridGeometry g{0.1, Position2::Zero(), 40, 20};
   const auto grid = makeGrid(g, [](int ix, int) { return ix <= 15 ? 0.0 : NAN; });

@@ -44,7 +44,9 @@ struct SpatialGoalOptions {
 /// Visibility (method-notes §2, [R]): the sensor sits at o = (x_ν, y_ν, h(ν) + camera_height); an
 /// unknown target cell is assumed at the last known elevation H on the ray before it (h(ν) if
 /// none); a known intermediate cell c at horizontal distance s blocks the ray if
-/// h(c) − 2σ_h(c) > z_o + (H − z_o)·s/S, S the target's distance; unknown cells never block.
+/// h(c) − 2σ_h(c) > z_o + (H − z_o)·s/S, S the target's distance, or, for an obstacle cell
+/// (passability 0 on the grid's last updatePassability), if h(c) > z_o + (H − z_o)·s/S; unknown
+/// cells never block.
 /// The fast path is a radial viewshed: rays from the cell to every cell on the perimeter of the
 /// r_sensor disc, marched with Amanatides–Woo steps while keeping the largest blocker slope; each
 /// disc cell is evaluated on the one ray that passes through it closest to its centre direction
