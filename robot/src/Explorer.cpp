@@ -62,16 +62,20 @@ GridGeometry mapGeometry(const World& world, double cell_size) {
 /// Height variance of each simulated return (method-notes §1): σ_p² = Σ_k R_zk² σ_k² with the
 /// sensor frame's optical axis taken along each point's own ray, so that the same model serves
 /// the pinhole camera and the ring sensor: σ_p² = u_z² σ_z(d)² + (1 − u_z²) σ_lat(d)², u the unit
-/// ray direction, d the range. Decision: the D435 model (or the world's depth_noise
-/// coefficients) with the lateral term of elevation_mapping's realsense_d435.yaml.
+/// ray direction, d the range. Decision: the world's depth_noise coefficients with the lateral
+/// term of elevation_mapping's realsense_d435.yaml. A sensor without depth_noise has none
+/// (world-format.md: "omit for none"), so its returns get a constant floor σ_h = 5 mm that keeps
+/// the Kalman filter well-conditioned. Until this rule such a sensor (courtyard-large's ring) was
+/// mapped with the D435 model, σ_h ≈ 0.1 m at 9 m, and the viewshed's 2σ tolerance then let
+/// every far turf tuft be "seen through": goals gained from cells the exact ring could never see,
+/// and one run reached 137 spatial goals and retired 93.
 std::vector<float> simulatedHeightVariances(const perception::ColoredCloud& cloud,
                                             const SensorSpec& sensor) {
+  if (!sensor.depth_noise) return std::vector<float>(cloud.size(), 0.005f * 0.005f);
   perception::DepthNoiseModel::Options o;
-  if (sensor.depth_noise) {
-    o.a = sensor.depth_noise->a;
-    o.b = sensor.depth_noise->b;
-    o.c = sensor.depth_noise->c;
-  }
+  o.a = sensor.depth_noise->a;
+  o.b = sensor.depth_noise->b;
+  o.c = sensor.depth_noise->c;
   const perception::DepthNoiseModel model(o);
   std::vector<float> v(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
