@@ -45,7 +45,6 @@ perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stam
   cells_.clear();
   dirs_.clear();
   dist_.clear();
-  ends_.clear();
   for (int iy = std::max(0, lo.y()); iy <= std::min(g.height - 1, hi.y()); ++iy)
     for (int ix = std::max(0, lo.x()); ix <= std::min(g.width - 1, hi.x()); ++ix) {
       const Position2 c = g.center(ix, iy);
@@ -61,7 +60,6 @@ perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stam
       cells_.push_back(g.linear(ix, iy));
       dirs_.push_back(u.cast<float>());
       dist_.push_back(static_cast<float>(std::max(entry - kShort, 1e-4)));
-      ends_.push_back(dist);
     }
   scene_->occluded(o, dirs_, dist_, blocked_, mode_);
 
@@ -78,7 +76,7 @@ perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stam
     if (blocked_[i]) continue;
     const CellIndex c = g.fromLinear(cells_[i]);
     const Position3 p(g.center(c).x(), g.center(c).y(), z(c.x(), c.y()));
-    const double dist = ends_[i];
+    const double dist = (p - o).norm();
     const double f = noiseFactor(dist);
     cloud.points.push_back(f == 1.0 ? p : Position3(o + f * (p - o)));
     cloud.colors.push_back(colors[static_cast<std::size_t>(cells_[i])]);

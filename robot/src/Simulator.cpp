@@ -63,6 +63,15 @@ void Simulator::command(const std::vector<Position2>& path, GaitId gait) {
     hexapod_.setPath(path);
 }
 
+namespace {
+/// p_est = T_est · T_true⁻¹ · p (xy), with c, s the cosine and sine of est.yaw − truth.yaw.
+Position2 throughEstimate(const Position2& p, const Pose2& truth, const Pose2& est, double c,
+                          double s) {
+  const double x = p.x() - truth.position.x(), y = p.y() - truth.position.y();
+  return {est.position.x() + c * x - s * y, est.position.y() + s * x + c * y};
+}
+}  // namespace
+
 std::vector<Position2> Simulator::contacts() const {
   std::vector<Position2> out;
   if (hexapod_.state() != MotionState::Blocked) return out;
@@ -79,8 +88,7 @@ std::vector<Position2> Simulator::contacts() const {
       if (pass(ix, iy) >= 0.5f) continue;
       const Position2 d = g.center(ix, iy) - truth.position;
       if (d.norm() > reach || d.dot(heading) <= 0.0) continue;
-      out.emplace_back(estimate_.position.x() + c * d.x() - s * d.y(),
-                       estimate_.position.y() + s * d.x() + c * d.y());
+      out.push_back(throughEstimate(g.center(ix, iy), truth, estimate_, c, s));
     }
   return out;
 }
@@ -99,8 +107,8 @@ perception::ColoredCloud Simulator::sense() {
   if (est.position != truth.position || est.yaw != truth.yaw) {
     const double dyaw = est.yaw - truth.yaw, c = std::cos(dyaw), s = std::sin(dyaw);
     auto map = [&](const Position3& p) {
-      const double x = p.x() - truth.position.x(), y = p.y() - truth.position.y();
-      return Position3(est.position.x() + c * x - s * y, est.position.y() + s * x + c * y, p.z());
+      const Position2 q = throughEstimate(p.head<2>(), truth, est, c, s);
+      return Position3(q.x(), q.y(), p.z());
     };
     for (auto& p : cloud.points) p = map(p);
     cloud.sensor_origin = map(cloud.sensor_origin);

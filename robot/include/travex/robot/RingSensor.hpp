@@ -30,7 +30,6 @@ class RingSensor : public Sensor {
   std::vector<int> cells_;
   std::vector<Eigen::Vector3f> dirs_;
   std::vector<float> dist_;  // occlusion ray lengths (to the target cell's column)
-  std::vector<double> ends_;  // distances to the target cells' top centres
   std::vector<std::uint8_t> blocked_;
 };
 
