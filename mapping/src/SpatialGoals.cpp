@@ -55,11 +55,11 @@ using v8i = std::int32_t __attribute__((vector_size(32)));
 /// grid, (x0, y0) the first lane's padded cell and lane_span the padded columns to the last lane;
 /// together with skip_end and box they let the walk skip subtrees that hold no counting cell.
 __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
-    const float* hg, const float* blk, const std::int32_t* offset, const float* inv_dist,
-    const float* target_inv, const std::int32_t* depth, const std::uint8_t* branch,
-    const std::int32_t* skip_end, const std::int32_t* box, const std::int32_t* sat, int sat_pitch,
-    int x0, int y0, int lane_span, std::int32_t n_nodes, const float* zo_in, const float* h0_in,
-    float* stack, float* out) {
+    const float* hg, const float* blk, const float* ublk, const std::int32_t* offset,
+    const float* inv_far, const float* inv_near, const float* target_inv, const std::int32_t* depth,
+    const std::uint8_t* branch, const std::int32_t* skip_end, const std::int32_t* box,
+    const std::int32_t* sat, int sat_pitch, int x0, int y0, int lane_span, std::int32_t n_nodes,
+    const float* zo_in, const float* h0_in, float* stack, float* out, float* out_count) {
   v8f zo0, zo1, h00, h01;
   std::memcpy(&zo0, zo_in, sizeof zo0);
   std::memcpy(&zo1, zo_in + 8, sizeof zo1);
@@ -74,7 +74,8 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
   std::memcpy(stack + 8, &m1, sizeof m1);
   std::memcpy(stack + 16, &h0, sizeof h0);
   std::memcpy(stack + 24, &h1, sizeof h1);
-  v8f acc0 = zero, acc1 = zero;
+  v8f acc0 = zero, acc1 = zero, cnt0 = zero, cnt1 = zero;
+  const v8f one = zero + 1.0f;
   std::int32_t prev = 0;
   for (std::int32_t k = 0; k < n_nodes; ++k) {
     if (const std::int32_t e = skip_end[k]) {
@@ -101,23 +102,37 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
     }
     prev = d;
     const std::int32_t o = offset[k];
-    const float is = inv_dist[k];
+    const float if_ = inv_far[k], in_ = inv_near[k];
     const float it = target_inv[k];  // inv_dist where the node owns its cell, NaN elsewhere
     v8f g0, g1, b0, b1;
     std::memcpy(&g0, hg + o, sizeof g0);
     std::memcpy(&g1, hg + o + 8, sizeof g1);
     std::memcpy(&b0, blk + o, sizeof b0);
     std::memcpy(&b1, blk + o + 8, sizeof b1);
+    v8f u0, u1;  // unknown cells beside an obstacle (unknownBlockerHeight), NaN elsewhere
+    std::memcpy(&u0, ublk + o, sizeof u0);
+    std::memcpy(&u1, ublk + o + 8, sizeof u1);
     const v8i known0 = b0 == b0, known1 = b1 == b1;
     // The target test comes before the cell becomes a blocker: an unknown target, assumed at the
-    // last known elevation, is visible iff its slope reaches the largest blocker slope.
-    const v8i vis0 = ((h0 - zo0) * it >= m0) & ~known0;
-    const v8i vis1 = ((h1 - zo1) * it >= m1) & ~known1;
+    // lower of the last known elevation and the sensing cell's, is visible iff its slope reaches
+    // the largest blocker slope (targetHeight below).
+    const v8f t0 = h0 < h00 ? h0 : h00, t1 = h1 < h01 ? h1 : h01;
+    const v8i vis0 = ((t0 - zo0) * it >= m0) & ~known0;
+    const v8i vis1 = ((t1 - zo1) * it >= m1) & ~known1;
     acc0 += vis0 ? g0 : zero;
     acc1 += vis1 ? g1 : zero;
-    const v8f s0 = (b0 - zo0) * is, s1 = (b1 - zo1) * is;  // NaN (unknown) never blocks
+    cnt0 += (vis0 & (g0 > zero)) ? one : zero;
+    cnt1 += (vis1 & (g1 > zero)) ? one : zero;
+    const v8f d0 = b0 - zo0, d1 = b1 - zo1;
+    const v8f vf = zero + if_, vn = zero + in_;  // blockerSlope, lane-wise
+    const v8f s0 = d0 * (d0 < zero ? vf : vn);   // NaN (unknown) never blocks
+    const v8f s1 = d1 * (d1 < zero ? vf : vn);
     m0 = s0 > m0 ? s0 : m0;
     m1 = s1 > m1 ? s1 : m1;
+    const v8f e0 = u0 - zo0, e1 = u1 - zo1;
+    const v8f q0 = e0 * (e0 < zero ? vf : vn), q1 = e1 * (e1 < zero ? vf : vn);
+    m0 = q0 > m0 ? q0 : m0;
+    m1 = q1 > m1 ? q1 : m1;
     h0 = known0 ? g0 : h0;
     h1 = known1 ? g1 : h1;
     if (branch[k]) {
@@ -130,6 +145,8 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
   }
   std::memcpy(out, &acc0, sizeof acc0);
   std::memcpy(out + 8, &acc1, sizeof acc1);
+  std::memcpy(out_count, &cnt0, sizeof cnt0);
+  std::memcpy(out_count + 8, &cnt1, sizeof cnt1);
 }
 
 /// The height above which a ray passes a known cell unblocked (method-notes §2): h − kσ_h, so
@@ -141,6 +158,46 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
 inline float blockerHeight(float h, float var, float pass, float k) {
   return pass == 0.0f ? h : h - k * std::sqrt(std::max(var, 0.0f));
 }
+
+/// The slope (height over distance) below which a ray passes a blocker of height b, from a sensor
+/// at zo, given the inverse distances of the blocker cell's far and near edge. Decision: the
+/// sensors see the surface of flat-topped columns (world-format.md), so a ray going down passes
+/// a column where it leaves its top (far edge) and a ray going up where it meets its face (near
+/// edge); with the cell centre, half a cell of every shadow was predicted visible.
+inline float blockerSlope(float b, float zo, float inv_far, float inv_near) {
+  const float d = b - zo;
+  return d * (d < 0.0f ? inv_far : inv_near);
+}
+
+/// The height at which an unknown cell blocks rays: the highest known obstacle cell (passability
+/// 0) among its 8 neighbours, NaN (no block) when it has none. Decision: method-notes §2 lets
+/// unknown cells never block. But the ring maps only the faces of a wall or box that it sees
+/// within about 45° of square, so a box's far part and a wall seen obliquely stay unknown, and the
+/// rays that grazed a mapped corner "saw" through them: on courtyard-large a 1-cell strip along
+/// every box shadow, walked to and retired. An obstacle's unknown neighbour is most likely more of
+/// the same obstacle.
+float unknownBlockerHeight(const ElevationGrid& grid, int ix, int iy) {
+  const auto& g = grid.geometry();
+  const float* h = grid.elevation().data();
+  const float* pass = grid.passability().data();
+  float best = std::numeric_limits<float>::quiet_NaN();
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int x = ix + dx, y = iy + dy;
+      if ((dx == 0 && dy == 0) || !g.contains(x, y)) continue;
+      const int i = g.linear(x, y);
+      if (std::isfinite(h[i]) && pass[i] == 0.0f && !(h[i] <= best)) best = h[i];
+    }
+  return best;
+}
+
+/// The height assumed for an unknown target cell (method-notes §2 allows the last known elevation
+/// on the ray or the sensing cell's): the lower of the two. Decision: with the last known
+/// elevation alone, the unknown ground just behind a raised patch (courtyard-large's 1.5 cm turf
+/// mats, seen from the 0.3 m ring) was assumed at the patch's height and so always "visible";
+/// its true shadow grows with the distance (5 % of it behind 1.5 cm), and about a hundred goals a
+/// run were walked to, failed to clear and were retired.
+inline float targetHeight(float last_known, float ground) { return std::min(last_known, ground); }
 
 }  // namespace
 
@@ -297,7 +354,11 @@ void SpatialGoals::prepareRays(double radius_cells, double resolution) {
     rays_.dy.push_back(node.dy);
     rays_.depth.push_back(d);
     rays_.max_depth = std::max(rays_.max_depth, d);
-    rays_.inv_dist.push_back(static_cast<float>(1.0 / (resolution * std::hypot(node.dx, node.dy))));
+    const double dist = resolution * std::hypot(node.dx, node.dy);
+    rays_.inv_dist.push_back(static_cast<float>(1.0 / dist));
+    rays_.inv_far.push_back(static_cast<float>(1.0 / (dist + 0.5 * resolution)));
+    rays_.inv_near.push_back(
+        static_cast<float>(1.0 / std::max(dist - 0.5 * resolution, 0.5 * resolution)));
     rays_.owner.push_back(node.owned ? 1.0f : 0.0f);
     rays_.target_inv.push_back(node.owned ? rays_.inv_dist.back()
                                           : std::numeric_limits<float>::quiet_NaN());
@@ -363,6 +424,7 @@ void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_ga
   const float nan = std::numeric_limits<float>::quiet_NaN();
   pad_hg_.assign(n, 0.0f);
   pad_blk_.assign(n, nan);
+  pad_ublk_.assign(n, nan);
   const float* h = grid.elevation().data();
   const float* var = grid.elevationVariance().data();
   const float* pass = grid.passability().data();
@@ -377,6 +439,7 @@ void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_ga
         pad_blk_[p] = blockerHeight(h[i], var[i], pass[i], k);
       } else {
         pad_hg_[p] = cg[i];
+        pad_ublk_[p] = unknownBlockerHeight(grid, ix, iy);
       }
     }
   // Summed-area table of counting cells, in padded (fine) coordinates.
@@ -423,6 +486,7 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
                        " x " + std::to_string(candidates.cols()) + ", the grid " +
                        std::to_string(w) + " x " + std::to_string(hgt));
   Layer out = Layer::Zero(w, hgt);
+  visible_count_ = Layer::Zero(w, hgt);
   const int s = std::max(options_.gain_stride, 1);
   preparePadded(grid, cell_gain, s);
   const double radius_cells = options_.sensor_range / g.resolution;
@@ -460,7 +524,8 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
     return false;
   };
   const auto n_nodes = static_cast<std::int32_t>(rays_.dx.size());
-  alignas(32) float zo[kLanes], h0[kLanes], acc[kLanes];
+  alignas(32) float zo[kLanes], h0[kLanes], acc[kLanes], cnt[kLanes];
+  float* oc = visible_count_.data();
   float* o = out.data();
   std::vector<std::uint8_t> row_active(static_cast<std::size_t>(bw) + kLanes, 0);
   for (int by = 0; by < bh; ++by) {
@@ -479,18 +544,22 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
         zo[l] = hl + cam;
       }
       const std::size_t base = paddedIndex(bx * s + pad_, y0 + pad_);
-      viewshedLanes(pad_hg_.data() + base, pad_blk_.data() + base, rays_.offset.data(),
-                    rays_.inv_dist.data(), rays_.target_inv.data(), rays_.depth.data(),
-                    rays_.branch.data(), rays_.skip_end.data(), rays_.box.data(),
-                    counting_sat_.data(), g.width + 2 * pad_ + 1, bx * s + pad_, y0 + pad_,
-                    (kLanes - 1) * s, n_nodes, zo, h0, stack_.data(), acc);
+      viewshedLanes(pad_hg_.data() + base, pad_blk_.data() + base, pad_ublk_.data() + base,
+                    rays_.offset.data(), rays_.inv_far.data(), rays_.inv_near.data(),
+                    rays_.target_inv.data(), rays_.depth.data(), rays_.branch.data(),
+                    rays_.skip_end.data(), rays_.box.data(), counting_sat_.data(),
+                    g.width + 2 * pad_ + 1, bx * s + pad_, y0 + pad_, (kLanes - 1) * s, n_nodes, zo,
+                    h0, stack_.data(), acc, cnt);
       for (int l = 0; l < kLanes && bx + l < bw; ++l) {
         if (!row_active[static_cast<std::size_t>(bx + l)]) continue;
         const int x0 = (bx + l) * s;
         for (int y = y0; y < std::min(y0 + s, hgt); ++y)
           for (int x = x0; x < std::min(x0 + s, w); ++x) {
             const int i = y * w + x;
-            if (cand[i] > 0.5f && std::isfinite(h[i])) o[i] = acc[l];
+            if (cand[i] > 0.5f && std::isfinite(h[i])) {
+              o[i] = acc[l];
+              oc[i] = cnt[l];
+            }
           }
       }
       bx += kLanes;
@@ -526,12 +595,15 @@ void SpatialGoals::forEachObservable(const ElevationGrid& grid, const Layer& cel
     const float hg = pad_hg_[i], b = pad_blk_[i];
     const bool known = b == b;
     if (!known && rays_.owner[k] != 0.0f && hg > 0.0f &&
-        (last_h[d - 1] - zo) * is >= max_slope[d - 1]) {
+        (targetHeight(last_h[d - 1], h0) - zo) * is >= max_slope[d - 1]) {
       const CellIndex c(from.x() + rays_.dx[k], from.y() + rays_.dy[k]);
       if (g.contains(c)) visit(c, hg);
     }
-    const float bs = (b - zo) * is;
+    // NaN (no blocker) never wins a comparison.
+    const float bs = blockerSlope(b, zo, rays_.inv_far[k], rays_.inv_near[k]);
+    const float bu = blockerSlope(pad_ublk_[i], zo, rays_.inv_far[k], rays_.inv_near[k]);
     max_slope[d] = bs > max_slope[d - 1] ? bs : max_slope[d - 1];
+    if (bu > max_slope[d]) max_slope[d] = bu;
     last_h[d] = known ? hg : last_h[d - 1];
   }
 }
@@ -553,17 +625,27 @@ bool SpatialGoals::observable(const ElevationGrid& grid, const CellIndex& from,
   bool visible = false;
   traverse(tx, ty, [&](int cx, int cy) {
     const int x = from.x() + cx, y = from.y() + cy;
-    const float is = static_cast<float>(1.0 / (g.resolution * std::hypot(cx, cy)));
+    const double dist = g.resolution * std::hypot(cx, cy);
+    const auto is = static_cast<float>(1.0 / dist);
     if (cx == tx && cy == ty) {
-      visible = (last_h - zo) * is >= max_slope;
+      visible = (targetHeight(last_h, h0) - zo) * is >= max_slope;
       return false;
     }
     if (!g.contains(x, y)) return true;  // outside the grid: unknown, does not block
     const int i = g.linear(x, y);
     if (std::isfinite(h[i])) {
-      const float bs = (blockerHeight(h[i], var[i], pass[i], k) - zo) * is;
+      const auto inv_far = static_cast<float>(1.0 / (dist + 0.5 * g.resolution));
+      const auto inv_near =
+          static_cast<float>(1.0 / std::max(dist - 0.5 * g.resolution, 0.5 * g.resolution));
+      const float bs = blockerSlope(blockerHeight(h[i], var[i], pass[i], k), zo, inv_far, inv_near);
       if (bs > max_slope) max_slope = bs;
       last_h = h[i];
+    } else {
+      const auto inv_far = static_cast<float>(1.0 / (dist + 0.5 * g.resolution));
+      const auto inv_near =
+          static_cast<float>(1.0 / std::max(dist - 0.5 * g.resolution, 0.5 * g.resolution));
+      const float bu = blockerSlope(unknownBlockerHeight(grid, x, y), zo, inv_far, inv_near);
+      if (bu > max_slope) max_slope = bu;
     }
     return true;
   });
@@ -644,6 +726,14 @@ std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const L
   // c_min_cells.
   cell_gain_ = computeCellGain(grid, bounds_xyxy, options_.cluster_min_cells);
   information_gain_ = computeInformationGain(grid, cell_gain_, candidates);
+  // Decision: a candidate that would see fewer than c_min_cells unknown cells gains nothing —
+  // Algorithm 3's "informative patches smaller than c_min_cells are noise" applied to what a
+  // viewpoint sees. Without it, on courtyard-large, 69 of a run's 119 retired goals expected to
+  // see one to five cells (a box's far corner, the end of a turf shadow), and each cost a walk and
+  // a look-around before its retirement.
+  const float min_seen = static_cast<float>(options_.cluster_min_cells);
+  for (Eigen::Index i = 0; i < information_gain_.size(); ++i)
+    if (visible_count_.data()[i] < min_seen) information_gain_.data()[i] = 0.0f;
   goals_ = clusterRepresentatives(information_gain_,
                                   options_.cluster_radius / grid.geometry().resolution,
                                   options_.cluster_min_cells);

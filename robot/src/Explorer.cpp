@@ -88,6 +88,17 @@ std::vector<float> simulatedHeightVariances(const perception::ColoredCloud& clou
   return v;
 }
 
+/// The spatial goal options of a world's exploration. Decision: the 2σ_h blocker tolerance of
+/// method-notes §2 keeps sensor noise on smooth ground from hiding what lies beyond; a sensor
+/// without depth_noise maps the surface exactly (σ_h is then only the filter's floor), so its
+/// viewshed uses the mapped heights as they are (blocker_sigmas = 0). With the tolerance, the
+/// exact ring's shadow behind a 1.5 cm turf mat was predicted 40 % shorter than it is.
+mapping::SpatialGoalOptions spatialOptions(const Parameters& params, const SensorSpec& sensor) {
+  auto o = mapping::SpatialGoalOptions::fromParameters(params);
+  if (!sensor.depth_noise) o.blocker_sigmas = 0.0;
+  return o;
+}
+
 std::vector<std::string> gaitNames(const World& w) {
   std::vector<std::string> names;
   for (const auto& g : w.gaits()) names.push_back(g.name);
@@ -108,7 +119,7 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
       grid_(geometry_, mapping::ElevationGridOptions::fromParameters(params)),
 
       octree_(params.get("cell_size")),
-      spatial_(mapping::SpatialGoalOptions::fromParameters(params)),
+      spatial_(spatialOptions(params, world_->sensor())),
       models_(gaitNames(*world_), geometry_,
               learning::GaitCostModelOptions::fromParameters(params)),
       measurement_(geometry_, learning::CostMeasurementOptions::fromParameters(params)),
@@ -301,10 +312,10 @@ void Explorer::plan() {
   ++result_.replans;
   refreshValid();
   const auto cm_options = planning::CostMapOptions::fromParameters(params_);
-  if (options_.method == ExplorationMethod::SpatialOnly)
-    cost_map_ = planning::CostMap::flat(valid_, geometry_, cm_options);
-  else
-    cost_map_ = planning::CostMap::fromGaitCosts(gaitCosts(), valid_, geometry_, cm_options);
+  // Every method plans on the learned merged cost (Eq. 12); spatial-only differs in its goals
+  // (Γ_P only) and its reactive gaits, so what it learns is what its routes happen to cross
+  // (the paper's Figure 8F/G: its maps after runs that avoided or traversed the rough terrain).
+  cost_map_ = planning::CostMap::fromGaitCosts(gaitCosts(), valid_, geometry_, cm_options);
   const planning::GridPlanner planner(cost_map_);
   const std::vector<Goal> goals = currentGoals();
   current_.reset();

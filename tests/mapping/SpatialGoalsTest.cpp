@@ -217,34 +217,97 @@ TEST(SpatialGoals, LowObstaclesAndTheTwoSigmaRule) {
 }
 
 TEST(SpatialGoals, AnObstacleTopBlocksWithoutTheTwoSigmaTolerance) {
-  // A 1 m wall (one cell, ix = 25) mapped with σ_h ≈ 0.032 m, unknown ground behind it, a 0.3 m
-  // sensor 2.4 m before the wall: the ray to the first unknown cell (assumed at the wall's 1 m)
-  // passes the wall at ≈ 0.97 m, below its top but above h − 2σ ≈ 0.94 m.
+  // A 0.15 m box (one cell, ix = 25, far edge at x = 2.6 m) mapped with σ_h ≈ 0.032 m, unknown
+  // ground behind it, a 0.3 m sensor at x = 0.15 m. The ray to the unknown cell ix = 39 (x = 3.95
+  // m, assumed at the ground's 0 m) passes the box's far edge at 0.3 − 0.3 · 2.45 / 3.8 ≈ 0.107 m:
+  // below its top, above h − 2σ ≈ 0.087 m.
   const GridGeometry g{0.1, Position2::Zero(), 40, 5};
   ElevationGrid grid(g, {});
   for (int iy = 0; iy < g.height; ++iy)
     for (int ix = 0; ix <= 25; ++ix) {
       const Position2 p = g.center(ix, iy);
-      grid.addPoint({p.x(), p.y(), ix == 25 ? 1.0 : 0.0}, 1e-3f, nullptr, 0.0);
+      grid.addPoint({p.x(), p.y(), ix == 25 ? 0.15 : 0.0}, 1e-3f, nullptr, 0.0);
     }
   grid.endCloud();
   SpatialGoalOptions opt;
-  opt.sensor_range = 3.0;
+  opt.sensor_range = 4.0;
   SpatialGoals goals(opt);
-  const CellIndex from(1, 2), behind(26, 2);
-  // Before passability is known the wall is just noisy ground: the tolerance lets the ray over.
+  const CellIndex from(1, 2), behind(39, 2);
+  // Before passability is known the box is just noisy ground: the tolerance lets the ray over.
   EXPECT_TRUE(goals.observable(grid, from, behind));
-  grid.updatePassability(0.1);  // the 1 m step makes the wall an obstacle
+  grid.updatePassability(0.1);  // the 0.15 m step makes the box an obstacle
   ASSERT_EQ(grid.passability()(25, 2), 0.0f);
   EXPECT_FALSE(goals.observable(grid, from, behind));
-  // The fast path agrees: nothing behind the wall counts from `from`.
+  // The fast path agrees: nothing behind the box counts from `from` (its shadow reaches 5.2 m).
   goals.identify(grid, onlyCandidate(g, from.x(), from.y()), kNoBounds);
   int seen_behind = 0;
   goals.forEachObservable(grid, goals.cellGain(), from, [&](const CellIndex& c, float) {
-    if (c.x() > 25) ++seen_behind;
+    if (c.x() > 25 && c.y() == 2) ++seen_behind;
   });
   EXPECT_EQ(seen_behind, 0);
-  EXPECT_EQ(goals.informationGain()(from.x(), from.y()), 0.0f);
+}
+
+TEST(SpatialGoals, ShadowsBehindARaisedPatchAreNotVisible) {
+  // courtyard-large's case: a 0.3 m sensor on flat ground, a 1.5 cm turf mat at x ∈ [1.0, 3.0) m
+  // mapped exactly (no tolerance), unknown ground behind it. The mat's far edge (x = 3.0 m,
+  // 2.85 m from the sensor at x = 0.15 m) hides the ground up to 2.85 · 0.3 / 0.285 = 3.0 m from
+  // the sensor, x < 3.15 m: cell ix = 30 (centre 3.05 m) is in the shadow, ix = 32 (3.25 m) not.
+  // Assumed at the mat's height (the last known elevation) both would count as visible.
+  const GridGeometry g{0.1, Position2::Zero(), 40, 5};
+  const auto grid = makeGrid(g, [](int ix, int) {
+    if (ix < 10) return 0.0;
+    if (ix < 30) return 0.015;
+    return double(NAN);
+  });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 3.8;
+  opt.blocker_sigmas = 0.0;
+  SpatialGoals goals(opt);
+  const CellIndex from(1, 2);
+  EXPECT_FALSE(goals.observable(grid, from, CellIndex(30, 2)));
+  EXPECT_TRUE(goals.observable(grid, from, CellIndex(32, 2)));
+  bool fast30 = false, fast32 = false;
+  goals.identify(grid, onlyCandidate(g, from.x(), from.y()), kNoBounds);
+  goals.forEachObservable(grid, goals.cellGain(), from, [&](const CellIndex& c, float) {
+    if (c.y() == 2 && c.x() == 30) fast30 = true;
+    if (c.y() == 2 && c.x() == 32) fast32 = true;
+  });
+  EXPECT_FALSE(fast30);
+  EXPECT_TRUE(fast32);
+}
+
+TEST(SpatialGoals, ACandidateSeeingFewerThanTheMinimumCellsGainsNothing) {
+  // Flat known ground ix < 30, unknown beyond: the farther a candidate stands from the border,
+  // the fewer unknown cells fall within its 1.05 m range.
+  const GridGeometry g{0.1, Position2::Zero(), 40, 9};
+  const auto grid = makeGrid(g, [](int ix, int) { return ix < 30 ? 0.0 : NAN; });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.05;
+  SpatialGoals goals(opt);  // c_min_cells = 10
+  const auto cand = knownCandidates(grid);
+  goals.identify(grid, cand, kNoBounds);
+  int few = 0, enough = 0;
+  for (int ix = 0; ix < 30; ++ix) {
+    if (cand(ix, 4) == 0.0f) continue;
+    const float seen = goals.visibleUnknownCount()(ix, 4);
+    double sum = 0.0;
+    int cells = 0;
+    goals.forEachObservable(grid, goals.cellGain(), CellIndex(ix, 4),
+                            [&](const CellIndex&, float v) {
+                              sum += v;
+                              ++cells;
+                            });
+    EXPECT_EQ(seen, static_cast<float>(cells)) << ix;
+    if (cells > 0 && cells < 10) {
+      EXPECT_EQ(goals.informationGain()(ix, 4), 0.0f) << ix << ": sees " << cells;
+      ++few;
+    } else if (cells >= 10) {
+      EXPECT_NEAR(goals.informationGain()(ix, 4), sum, 1e-4 * sum) << ix;
+      ++enough;
+    }
+  }
+  EXPECT_GT(few, 0);
+  EXPECT_GT(enough, 0);
 }
 
 TEST(SpatialGoals, UnknownCellsOutsideTheBoundsNeverCount) {
@@ -350,6 +413,7 @@ TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {
       makeGrid(g, [&](int ix, int iy) { return z[static_cast<std::size_t>(g.linear(ix, iy))]; });
   SpatialGoalOptions opt;
   opt.sensor_range = 1.2;
+  opt.cluster_min_cells = 1;  // every candidate that sees an unknown cell keeps its gain
   SpatialGoals goals(opt);
   const auto cand = knownCandidates(grid);
   goals.identify(grid, cand, kNoBounds);
@@ -389,6 +453,7 @@ TEST(SpatialGoals, GainStrideEvaluatesOncePerBlock) {
   const auto cand = knownCandidates(grid);
   SpatialGoalOptions exact_opt;
   exact_opt.sensor_range = 1.2;
+  exact_opt.cluster_min_cells = 1;
   SpatialGoalOptions block_opt = exact_opt;
   block_opt.gain_stride = 2;
   SpatialGoals exact(exact_opt), block(block_opt);

@@ -40,6 +40,27 @@ TEST(Explorer, TinyExplorationEndsWithNoGoalsAndLearnsTurfIsCostly) {
   EXPECT_GE(turf, 5.0 * pavement) << "pavement " << pavement << " turf " << turf;
 }
 
+TEST(Explorer, SpatialOnlyPlansOnWhatItLearnedWithReactiveGaits) {
+  const std::string dir = test::worldDir("courtyard-small");
+  if (!std::filesystem::exists(dir + "/world.yaml"))
+    GTEST_SKIP() << "datasets/worlds/courtyard-small is missing";
+  const auto w = test::share(World::load(dir));
+  const Parameters p = test::worldParameters(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+  while (e.result().replans == 0 && e.now() < 300.0 && e.step()) {
+  }
+  ASSERT_GT(e.result().replans, 0);
+  // Gaits stay reactive (fast by default, the reflex when stuck) ...
+  EXPECT_EQ(e.controller().policy(), Controller::Policy::Reactive);
+  // ... but the routes use the merged learned cost (Eq. 12) of every gait, not the flat Eq. 5.
+  const planning::CostMap& cm = e.costMap();
+  EXPECT_FALSE(cm.isFlat());
+  EXPECT_EQ(cm.gaitCount(), static_cast<int>(w->gaits().size()));
+  // Spatial-only pursues no cost goal.
+  ASSERT_TRUE(e.currentGoal().has_value());
+  EXPECT_FALSE(e.currentGoalGait().has_value());
+}
+
 TEST(Explorer, GoalChangeTriggersReplanning) {
   const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";

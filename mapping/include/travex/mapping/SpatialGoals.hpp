@@ -73,8 +73,11 @@ class SpatialGoals {
   std::vector<CellIndex> identify(const ElevationGrid& grid, const Layer& candidates,
                                   const std::array<double, 4>& bounds_xyxy);
 
-  /// I_model (Eq. 11) per active candidate cell of the last identify, 0 elsewhere.
+  /// I_model (Eq. 11) per active candidate cell of the last identify, 0 elsewhere and where the
+  /// candidate sees fewer than c_min_cells counting unknown cells.
   [[nodiscard]] const Layer& informationGain() const { return information_gain_; }
+  /// How many counting unknown cells each active candidate of the last identify sees.
+  [[nodiscard]] const Layer& visibleUnknownCount() const { return visible_count_; }
   /// I_cell (Eq. 10) of the last identify: (k+1)/9 on counting unknown cells, 0 elsewhere.
   [[nodiscard]] const Layer& cellGain() const { return cell_gain_; }
   /// The goals of the last identify.
@@ -134,6 +137,9 @@ class SpatialGoals {
     std::vector<std::int32_t> dx, dy;  ///< node cells relative to the sensing cell
     std::vector<std::int32_t> depth;   ///< steps from the sensing cell (≥ 1)
     std::vector<float> inv_dist;       ///< 1 / horizontal distance of the node's cell [1/m]
+    /// 1 / distance of the node cell's far and near edge, D ± d_ν/2 [1/m]: a blocker below the
+    /// sensor hides most where the ray leaves its top, one above it where the ray meets it.
+    std::vector<float> inv_far, inv_near;
     std::vector<float> owner;          ///< 1 when the cell is evaluated at this node
     std::vector<std::uint8_t> branch;  ///< 1 when the node has more than one child
     /// Where a large sibling subtree may be skipped: the pre-order index after the subtree (0 =
@@ -151,15 +157,16 @@ class SpatialGoals {
   [[nodiscard]] std::size_t paddedIndex(int X, int Y) const;
 
   SpatialGoalOptions options_;
-  Layer information_gain_, cell_gain_;
+  Layer information_gain_, cell_gain_, visible_count_;
   std::vector<CellIndex> goals_;
   std::array<double, 4> bounds_ = kNoBounds;
   std::size_t retired_count_ = 0;
 
   RayTrie rays_;
   // Padded copies of the grid: pad_hg_ holds the elevation of known cells and I_cell of unknown
-  // ones (0 outside the grid); pad_blk_ holds h − kσ_h of known cells and NaN elsewhere.
-  std::vector<float> pad_hg_, pad_blk_, stack_;
+  // ones (0 outside the grid); pad_blk_ holds h − kσ_h of known cells and NaN elsewhere;
+  // pad_ublk_ the blocking height of unknown cells beside an obstacle, NaN elsewhere.
+  std::vector<float> pad_hg_, pad_blk_, pad_ublk_, stack_;
   /// Summed-area table of the counting cells over the padded grid ((W+2·pad+1) × (H+2·pad+1)).
   std::vector<std::int32_t> counting_sat_;
   int pad_ = 0, pitch_ = 0, padded_height_ = 0, stride_ = 1;

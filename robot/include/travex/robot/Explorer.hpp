@@ -105,7 +105,7 @@ class Explorer {
   [[nodiscard]] learning::CostModelSet& models() { return models_; }
   [[nodiscard]] Simulator& simulator() { return sim_; }
   [[nodiscard]] const Controller& controller() const { return controller_; }
-  /// The cost map of the last plan (flat for spatial-only).
+  /// The cost map of the last plan (the merged learned cost, Eq. 12, for every method).
   [[nodiscard]] const planning::CostMap& costMap() const { return cost_map_; }
   /// Valid robot positions of the last spatial update (1/0).
   [[nodiscard]] const Layer& validPositions() const { return valid_; }
