@@ -123,16 +123,17 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
     acc1 += vis1 ? g1 : zero;
     cnt0 += (vis0 & (g0 > zero)) ? one : zero;
     cnt1 += (vis1 & (g1 > zero)) ? one : zero;
-    const v8f d0 = b0 - zo0, d1 = b1 - zo1;
-    const v8f vf = zero + if_, vn = zero + in_;  // blockerSlope, lane-wise
-    const v8f s0 = d0 * (d0 < zero ? vf : vn);   // NaN (unknown) never blocks
-    const v8f s1 = d1 * (d1 < zero ? vf : vn);
+    // blockerSlope lane-wise: d·(far inverse) for d < 0 and d·(near inverse) for d ≥ 0 is the
+    // larger of the two products, as the far inverse is the smaller. A cell is known or beside an
+    // obstacle or neither, so its one blocking height is b where finite, else u (NaN: no block).
+    const v8i kb0 = known0, kb1 = known1;
+    const v8f c0 = kb0 ? b0 : u0, c1 = kb1 ? b1 : u1;
+    const v8f d0 = c0 - zo0, d1 = c1 - zo1;
+    const v8f pf0 = d0 * if_, pn0 = d0 * in_, pf1 = d1 * if_, pn1 = d1 * in_;
+    const v8f s0 = pf0 > pn0 ? pf0 : pn0;  // NaN stays NaN and never blocks
+    const v8f s1 = pf1 > pn1 ? pf1 : pn1;
     m0 = s0 > m0 ? s0 : m0;
     m1 = s1 > m1 ? s1 : m1;
-    const v8f e0 = u0 - zo0, e1 = u1 - zo1;
-    const v8f q0 = e0 * (e0 < zero ? vf : vn), q1 = e1 * (e1 < zero ? vf : vn);
-    m0 = q0 > m0 ? q0 : m0;
-    m1 = q1 > m1 ? q1 : m1;
     h0 = known0 ? g0 : h0;
     h1 = known1 ? g1 : h1;
     if (branch[k]) {
