@@ -634,20 +634,15 @@ bool SpatialGoals::observable(const ElevationGrid& grid, const CellIndex& from,
     }
     if (!g.contains(x, y)) return true;  // outside the grid: unknown, does not block
     const int i = g.linear(x, y);
-    if (std::isfinite(h[i])) {
-      const auto inv_far = static_cast<float>(1.0 / (dist + 0.5 * g.resolution));
-      const auto inv_near =
-          static_cast<float>(1.0 / std::max(dist - 0.5 * g.resolution, 0.5 * g.resolution));
-      const float bs = blockerSlope(blockerHeight(h[i], var[i], pass[i], k), zo, inv_far, inv_near);
-      if (bs > max_slope) max_slope = bs;
-      last_h = h[i];
-    } else {
-      const auto inv_far = static_cast<float>(1.0 / (dist + 0.5 * g.resolution));
-      const auto inv_near =
-          static_cast<float>(1.0 / std::max(dist - 0.5 * g.resolution, 0.5 * g.resolution));
-      const float bu = blockerSlope(unknownBlockerHeight(grid, x, y), zo, inv_far, inv_near);
-      if (bu > max_slope) max_slope = bu;
-    }
+    const auto inv_far = static_cast<float>(1.0 / (dist + 0.5 * g.resolution));
+    const auto inv_near =
+        static_cast<float>(1.0 / std::max(dist - 0.5 * g.resolution, 0.5 * g.resolution));
+    const bool known = std::isfinite(h[i]);
+    const float b =
+        known ? blockerHeight(h[i], var[i], pass[i], k) : unknownBlockerHeight(grid, x, y);
+    const float bs = blockerSlope(b, zo, inv_far, inv_near);
+    if (bs > max_slope) max_slope = bs;  // NaN (no blocker) never wins
+    if (known) last_h = h[i];
     return true;
   });
   return visible;
