@@ -126,8 +126,7 @@ __attribute__((target_clones("avx2", "default"))) void viewshedLanes(
     // blockerSlope lane-wise: d·(far inverse) for d < 0 and d·(near inverse) for d ≥ 0 is the
     // larger of the two products, as the far inverse is the smaller. A cell is known or beside an
     // obstacle or neither, so its one blocking height is b where finite, else u (NaN: no block).
-    const v8i kb0 = known0, kb1 = known1;
-    const v8f c0 = kb0 ? b0 : u0, c1 = kb1 ? b1 : u1;
+    const v8f c0 = known0 ? b0 : u0, c1 = known1 ? b1 : u1;
     const v8f d0 = c0 - zo0, d1 = c1 - zo1;
     const v8f pf0 = d0 * if_, pn0 = d0 * in_, pf1 = d1 * if_, pn1 = d1 * in_;
     const v8f s0 = pf0 > pn0 ? pf0 : pn0;  // NaN stays NaN and never blocks
@@ -600,11 +599,10 @@ void SpatialGoals::forEachObservable(const ElevationGrid& grid, const Layer& cel
       const CellIndex c(from.x() + rays_.dx[k], from.y() + rays_.dy[k]);
       if (g.contains(c)) visit(c, hg);
     }
-    // NaN (no blocker) never wins a comparison.
-    const float bs = blockerSlope(b, zo, rays_.inv_far[k], rays_.inv_near[k]);
-    const float bu = blockerSlope(pad_ublk_[i], zo, rays_.inv_far[k], rays_.inv_near[k]);
+    // One blocking height per cell, as in the kernel; NaN (no blocker) never wins a comparison.
+    const float bs =
+        blockerSlope(known ? b : pad_ublk_[i], zo, rays_.inv_far[k], rays_.inv_near[k]);
     max_slope[d] = bs > max_slope[d - 1] ? bs : max_slope[d - 1];
-    if (bu > max_slope[d]) max_slope[d] = bu;
     last_h[d] = known ? hg : last_h[d - 1];
   }
 }

@@ -41,12 +41,15 @@ struct SpatialGoalOptions {
 /// Identifies the spatial goals of the current map. Holds the last result (gain layers, goals)
 /// and the retirement count; reusable across calls (buffers and ray tables are cached).
 ///
-/// Visibility (method-notes §2, [R]): the sensor sits at o = (x_ν, y_ν, h(ν) + camera_height); an
-/// unknown target cell is assumed at the last known elevation H on the ray before it (h(ν) if
-/// none); a known intermediate cell c at horizontal distance s blocks the ray if
-/// h(c) − 2σ_h(c) > z_o + (H − z_o)·s/S, S the target's distance, or, for an obstacle cell
-/// (passability 0 on the grid's last updatePassability), if h(c) > z_o + (H − z_o)·s/S; unknown
-/// cells never block.
+/// Visibility (method-notes §2, [R]; decisions in docs/decisions/mapping.md): the sensor sits at
+/// o = (x_ν, y_ν, h(ν) + camera_height); an unknown target cell is assumed at
+/// H = min(last known elevation on the ray, h(ν)); an intermediate cell c of blocker height b
+/// blocks the ray if b > z_o + (H − z_o)·s/S, S the target's distance and s the distance of c's
+/// far edge (b below the sensor) or near edge (b above it). b = h(c) − kσ_h(c)
+/// (k = blocker_sigmas) for a known cell, h(c) for an obstacle cell (passability 0 on the grid's
+/// last updatePassability), the highest obstacle 8-neighbour's h for an unknown cell beside one;
+/// other unknown cells never block. A candidate that sees fewer than c_min_cells counting cells
+/// gains nothing.
 /// The fast path is a radial viewshed: rays from the cell to every cell on the perimeter of the
 /// r_sensor disc, marched with Amanatides–Woo steps while keeping the largest blocker slope; each
 /// disc cell is evaluated on the one ray that passes through it closest to its centre direction
