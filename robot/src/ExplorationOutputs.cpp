@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "travex/core/AtomicFile.hpp"
+#include "travex/mapping/ColorQuantizer.hpp"
 #include "travex/mapping/GridIO.hpp"
 #include "travex/mapping/Render.hpp"
 #include "travex/robot/Figures.hpp"
@@ -71,40 +72,100 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   }
   const cv::Mat color = fig::rgb(grid.colorR(), grid.colorG(), grid.colorB());
 
-  // figures/: the paper's Figure 5/7 panels.
+  // figures/: the paper's Figure 5/7 panels, each titled and with its colour scale or legend.
   const fs::path f = out / "figures";
+  const std::vector<std::string>& gait_names = models.gaitNames();
+  const float cmax = static_cast<float>(c_max);
+  const fig::ColorBar cost_bar{1.f, cmax, mapping::Colormap::Viridis, ""};
+  const auto with_range = [](const Layer& l, const std::string& unit) {
+    const auto [lo, hi] = fig::finiteRange(l);
+    return fig::ColorBar{lo, hi > lo ? hi : lo + 1.f, mapping::Colormap::Viridis, unit};
+  };
   const cv::Mat dominant = mapping::renderDominantDescriptor(grid);
-  fig::writePng(f / "dominant_color.png", fig::upscale(dominant, s));
-  const planning::CostMap& cm = explorer.costMap();
-  if (cm.geometry().width == g.width && cm.geometry().height == g.height) {
+  {
+    std::vector<fig::Swatch> bins;
+    for (int b = 0; b < mapping::kDescriptorBins; ++b) {
+      const Rgb8 c = mapping::ColorQuantizer::prototypeColor(b);
+      bins.push_back({cv::Vec3b(c.b, c.g, c.r), mapping::ColorQuantizer::prototypeName(b)});
+    }
+    bins.push_back(fig::unknownSwatch("not described"));
     fig::writePng(
-        f / "planning_cost.png",
-        fig::upscale(fig::colorize(cm.planningCost(), 1.f, static_cast<float>(c_max)), s));
-    if (!cm.isFlat())
-      fig::writePng(f / "selected_gait.png", fig::upscale(fig::gaits(cm.bestGait()), s));
+        f / "dominant_color.png",
+        fig::annotate(fig::upscale(dominant, s),
+                      {"Dominant descriptor colour (9-bin histogram, Fig. 5B)", {}, bins}));
   }
-  fig::writePng(f / "information_gain.png",
-                fig::upscale(fig::colorize(explorer.spatialGoals().informationGain()), s));
+  // The merged cost and best gait the final model gives a tour (Eq. 12-13, over every gait's
+  // model), on the valid robot positions of the last map update. For proposed and greedy this is
+  // the cost the explorer planned on; spatial-only plans on its reactive gait's cost alone.
+  const Layer& valid = explorer.validPositions();
+  if (valid.rows() == g.width && valid.cols() == g.height) {
+    const planning::CostMap cm = planning::CostMap::fromGaitCosts(
+        nav.gait_costs, valid, g, planning::CostMapOptions::fromParameters(explorer.parameters()));
+    fig::writePng(f / "planning_cost.png",
+                  fig::annotate(fig::upscale(fig::colorize(cm.planningCost(), 1.f, cmax), s),
+                                {"Merged planning cost (Eq. 12; 1 = walking at v_max)",
+                                 cost_bar,
+                                 {fig::unknownSwatch("not a valid robot position")}}));
+    std::vector<fig::Swatch> sw = fig::gaitSwatches(gait_names);
+    sw.push_back({fig::gaitColor(-1), "no prediction"});
+    fig::writePng(f / "selected_gait.png",
+                  fig::annotate(fig::upscale(fig::gaits(cm.bestGait()), s),
+                                {"Selected gait: cheapest predicted cost (Eq. 13)", {}, sw}));
+  }
+  {
+    const Layer& gain = explorer.spatialGoals().informationGain();
+    fig::writePng(f / "information_gain.png",
+                  fig::annotate(fig::upscale(fig::colorize(gain), s),
+                                {"Spatial information gain I_model of the last update (Eq. 11)",
+                                 with_range(gain, "(sum of I_cell)"),
+                                 {}}));
+  }
   for (std::size_t gi = 0; gi < models.size(); ++gi) {
     const auto& m = models.model(static_cast<GaitId>(gi));
-    const std::string n = models.gaitNames()[gi];
+    const std::string n = gait_names[gi];
     fig::writePng(
         f / ("measured_cost_" + n + ".png"),
-        fig::upscale(fig::overlay(dominant, m.measuredCost(), 1.f, static_cast<float>(c_max)), s));
+        fig::annotate(
+            fig::upscale(fig::overlay(dominant, m.measuredCost(), 1.f, cmax), s),
+            {"Measured cost, " + n + " gait (Eq. 20; 1 = v_max), over the dominant colour",
+             cost_bar,
+             {}}));
     fig::writePng(f / ("clusters_" + n + ".png"),
-                  fig::upscale(fig::labels(m.planningClasses()), s));
-    fig::writePng(
-        f / ("cost_prediction_" + n + ".png"),
-        fig::upscale(fig::colorize(m.planningCostLayer(), 1.f, static_cast<float>(c_max)), s));
+                  fig::annotate(fig::upscale(fig::labels(m.planningClasses()), s),
+                                {"Terrain classes (IGNG clusters), " + n + " gait",
+                                 {},
+                                 {{fig::gaitColor(-1), "no class"}}}));
+    fig::writePng(f / ("cost_prediction_" + n + ".png"),
+                  fig::annotate(fig::upscale(fig::colorize(m.planningCostLayer(), 1.f, cmax), s),
+                                {"Predicted cost, " + n + " gait (GP mean; 1 = walking at v_max)",
+                                 cost_bar,
+                                 {fig::unknownSwatch("not described")}}));
     const auto pred = m.predictCells();
     fig::writePng(f / ("gp_uncertainty_" + n + ".png"),
-                  fig::upscale(fig::colorize(pred.variance), s));
+                  fig::annotate(fig::upscale(fig::colorize(pred.variance), s),
+                                {"GP predictive variance, " + n + " gait",
+                                 with_range(pred.variance, "cost^2"),
+                                 {fig::unknownSwatch("not described")}}));
+    const Layer gain = m.informationGainLayer();
     fig::writePng(f / ("cost_information_gain_" + n + ".png"),
-                  fig::upscale(fig::colorize(m.informationGainLayer()), s));
+                  fig::annotate(fig::upscale(fig::colorize(gain), s),
+                                {"Cost information gain per class, " + n + " gait (Eq. 23)",
+                                 with_range(gain, "nats"),
+                                 {fig::unknownSwatch("not described")}}));
   }
   cv::Mat path_img = fig::upscale(color, s);
   fig::drawPath(path_img, g, s, explorer.trajectory());
-  fig::writePng(f / "exploration_path.png", path_img);
+  {
+    std::vector<fig::Swatch> sw = fig::gaitSwatches(gait_names);
+    sw.push_back({cv::Vec3b(255, 255, 255), "start"});
+    fig::writePng(
+        f / "exploration_path.png",
+        fig::annotate(path_img, {"Exploration path over the map colour (" +
+                                     std::string(explorationMethodName(explorer.options().method)) +
+                                     ", line colour = gait)",
+                                 {},
+                                 sw}));
+  }
 
   // path.csv: the trajectory every 0.5 s.
   std::ostringstream csv;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <sstream>
 
 #include "Command.hpp"
 #include "Common.hpp"
@@ -47,7 +48,7 @@ class TourCommand : public Command {
         robot::driveTour(world, tour, nav, model ? &*model : nullptr, params, opts_.seed);
 
     // The tour's path over the world's colour.
-    writeFigure(*world, tour, r, out / "tour_path.png");
+    writeFigure(*world, tour, nav, r, out / "tour_path.png");
 
     json j{{"world", world->name()},
            {"tour", tour.name},
@@ -72,7 +73,7 @@ class TourCommand : public Command {
   }
 
  private:
-  static void writeFigure(const robot::World& w, const robot::Tour& tour,
+  static void writeFigure(const robot::World& w, const robot::Tour& tour, robot::Navigator nav,
                           const robot::TourResult& r, const fs::path& file) {
     const GridGeometry& g = w.geometry();
     cv::Mat img(g.height, g.width, CV_8UC3);
@@ -87,7 +88,15 @@ class TourCommand : public Command {
     std::vector<CellIndex> wp;
     for (const auto& p : tour.points) wp.push_back(g.cellOf(p));
     robot::figures::drawCells(img, g, s, wp, cv::Scalar(255, 120, 0));
-    robot::figures::writePng(file, img);
+    std::vector<robot::figures::Swatch> sw;
+    for (std::size_t k = 0; k < w.gaits().size(); ++k)
+      sw.push_back({robot::figures::gaitColor(static_cast<GaitId>(k)), w.gaits()[k].name});
+    sw.push_back({cv::Vec3b(255, 120, 0), "waypoint"});
+    sw.push_back({cv::Vec3b(255, 255, 255), "start"});
+    std::ostringstream title;
+    title << "Tour " << tour.name << ", " << robot::navigatorName(nav) << " navigator: " << r.total
+          << " s" << (r.reached ? "" : " (not reached)") << " (line colour = gait)";
+    robot::figures::writePng(file, robot::figures::annotate(img, {title.str(), {}, sw}));
   }
 
   std::string world_, tour_, model_, navigator_;
