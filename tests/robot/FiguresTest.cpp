@@ -83,56 +83,13 @@ TEST(Figures, PathsAreDrawnAtTheirCellsWithTheStartMarked) {
   EXPECT_EQ(figures::defaultScale(g), 30);  // 600 px / 20 cells
 }
 
-TEST(Figures, FiniteRangeIgnoresUnknownCellsAndDefaultsToTheUnitInterval) {
-  Layer l(3, 1);
-  l << 2.f, kUnknown, -1.5f;
-  EXPECT_EQ(figures::finiteRange(l), std::make_pair(-1.5f, 2.f));
-  EXPECT_EQ(figures::finiteRange(Layer::Constant(2, 2, kUnknown)), std::make_pair(0.f, 1.f));
-}
-
-TEST(Figures, AnnotateKeepsTheImageAndDrawsItsScaleBelow) {
-  const cv::Mat img(40, 400, CV_8UC3, cv::Scalar(10, 200, 30));
-  const figures::Legend legend{
-      "A title", figures::ColorBar{0.f, 1.f, mapping::Colormap::Viridis, "m"}, {}};
-  const cv::Mat out = figures::annotate(img, legend);
-  ASSERT_EQ(out.cols, 400);
-  ASSERT_GT(out.rows, img.rows + figures::titleHeight());
-  // The image is copied unchanged below the title line.
-  const cv::Mat inside = out(cv::Rect(0, figures::titleHeight(), img.cols, img.rows));
-  EXPECT_EQ(cv::norm(inside, img, cv::NORM_INF), 0.0);
-  // The title is drawn (dark ink on white) and the bar runs from the colour map's low end on the
-  // left to its high end on the right.
-  const cv::Mat title = out(cv::Rect(0, 0, out.cols, figures::titleHeight()));
-  double lo_ink = 0, hi_ink = 0;
-  cv::minMaxLoc(title.reshape(1), &lo_ink, &hi_ink);
-  EXPECT_LT(lo_ink, 100.0);
-  Layer ends(2, 1);
-  ends << 0.f, 1.f;
-  const cv::Mat ref = mapping::renderLayer(ends, mapping::Colormap::Viridis, {0.f, 1.f});
-  const int bar_row = figures::titleHeight() + img.rows + 6 + 7;  // the bar's middle row
-  const auto near = [](cv::Vec3b a, cv::Vec3b b) { return cv::norm(cv::Vec3d(a) - cv::Vec3d(b)); };
-  EXPECT_LT(near(out.at<cv::Vec3b>(bar_row, 8 + 2), ref.at<cv::Vec3b>(0, 0)), 6.0);
-  EXPECT_LT(near(out.at<cv::Vec3b>(bar_row, 400 - 8 - 3), ref.at<cv::Vec3b>(0, 1)), 6.0);
-  EXPECT_GT(near(out.at<cv::Vec3b>(bar_row, 200), ref.at<cv::Vec3b>(0, 0)), 50.0);
-}
-
-TEST(Figures, AnnotateWidensNarrowImagesAndWrapsSwatches) {
-  const cv::Mat img(10, 50, CV_8UC3, cv::Scalar(0, 0, 0));
-  const figures::Legend one{"t", {}, figures::gaitSwatches({"fast", "tall"})};
-  const cv::Mat a = figures::annotate(img, one);
-  EXPECT_EQ(a.cols, 360);  // the panel's minimum width
-  EXPECT_EQ(a.at<cv::Vec3b>(figures::titleHeight(), 100), cv::Vec3b(255, 255, 255));  // margin
-  figures::Legend many{"t", {}, {}};
-  for (int i = 0; i < 30; ++i)
-    many.swatches.push_back({figures::gaitColor(i), "terrain class " + std::to_string(i)});
-  many.swatches.push_back(figures::unknownSwatch());
-  const cv::Mat b = figures::annotate(img, many);
-  EXPECT_EQ(b.cols, 360);
-  EXPECT_GT(b.rows, a.rows + 5 * 20);  // thirty labels wrap over several rows
-  // A title far wider than the panel is shrunk and cut, not drawn past the edge.
-  const cv::Mat c = figures::annotate(img, {std::string(400, 'W'), {}, {}});
-  EXPECT_EQ(c.cols, 360);
-  EXPECT_EQ(c.at<cv::Vec3b>(figures::titleHeight() / 2, 359), cv::Vec3b(255, 255, 255));
+TEST(Figures, GaitSwatchesNameTheGaitColoursInOrder) {
+  const auto sw = figures::gaitSwatches({"fast", "tall"});
+  ASSERT_EQ(sw.size(), 2u);
+  EXPECT_EQ(sw[0].color, figures::gaitColor(0));
+  EXPECT_EQ(sw[1].color, figures::gaitColor(1));
+  EXPECT_EQ(sw[1].label, "tall");
+  EXPECT_FALSE(sw[0].unknown);
 }
 
 TEST(Figures, PngsAreWrittenWholeOrNotAtAll) {

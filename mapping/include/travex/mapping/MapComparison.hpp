@@ -144,6 +144,7 @@ struct MapComparison {
 /// (white/black agreement on passable/obstacle, red = map passable but truly an obstacle, blue =
 /// map obstacle but truly passable) and unknown_cells.png (red = unknown in the footprint, light
 /// green = covered). Cells outside the comparison are the unknown checkerboard of Render.hpp.
+/// Each map is scaled by `scale` and framed with its title and legend (Legend.hpp).
 /// @param range_m [m] colour range of the elevation error; ≤ 0: max(p95, 0.01 m)
 /// @return the range used [m]. @throws InvalidInput when a file cannot be written.
 double writeComparisonPngs(const MapComparison& c, const std::filesystem::path& dir,

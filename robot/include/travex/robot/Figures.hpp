@@ -7,12 +7,12 @@
 
 #include <filesystem>
 #include <opencv2/core.hpp>
-#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "travex/core/Grid.hpp"
+#include "travex/mapping/Legend.hpp"
 #include "travex/mapping/Render.hpp"
 
 namespace travex::robot::figures {
@@ -42,43 +42,16 @@ void drawCells(cv::Mat& image, const GridGeometry& g, int scale,
 [[nodiscard]] cv::Mat upscale(const cv::Mat& image, int scale);
 /// A scale that makes the image at least ~600 px wide.
 [[nodiscard]] int defaultScale(const GridGeometry& g);
-/// A legend entry: a colour swatch and what it stands for.
-struct Swatch {
-  cv::Vec3b color;  ///< BGR
-  std::string label;
-  bool unknown = false;  ///< drawn as the unknown checkerboard instead of `color`
-};
-
-/// The value scale of a colour-mapped panel: the colour map over [lo, hi], labelled at both
-/// ends and the middle, with the unit of the values.
-struct ColorBar {
-  float lo = 0.f;
-  float hi = 1.f;
-  mapping::Colormap colormap = mapping::Colormap::Viridis;
-  std::string unit;
-};
-
-/// What a figure panel says about itself: a title line above the image and, below it, an
-/// optional colour bar and a row (wrapped as needed) of swatches.
-struct Legend {
-  std::string title;
-  std::optional<ColorBar> bar;
-  std::vector<Swatch> swatches;
-};
-
-/// The finite [min, max] of a layer, as colorize() picks it for lo ≥ hi; {0, 1} when the layer
-/// has no finite value.
-[[nodiscard]] std::pair<float, float> finiteRange(const Layer& layer);
-/// `image` framed with its legend on a white panel at least 360 px wide; the image itself is
-/// copied unchanged (pixel (r, c) of `image` is at (r + titleHeight, c) of the result). Text is
-/// ASCII (OpenCV's Hershey fonts) and shrinks, then is cut with "...", to fit the width.
-[[nodiscard]] cv::Mat annotate(const cv::Mat& image, const Legend& legend);
-/// Height in pixels of the title line annotate() puts above the image.
-[[nodiscard]] int titleHeight();
+// Legends (titles, colour bars, swatches) are mapping's (Legend.hpp).
+using mapping::annotate;
+using mapping::ColorBar;
+using mapping::finiteRange;
+using mapping::Legend;
+using mapping::Swatch;
+using mapping::titleHeight;
+using mapping::unknownSwatch;
 /// One swatch per gait (gaitColor(), in gait order) named by `gait_names`.
 [[nodiscard]] std::vector<Swatch> gaitSwatches(const std::vector<std::string>& gait_names);
-/// The unknown-cell checkerboard swatch, labelled `label`.
-[[nodiscard]] Swatch unknownSwatch(const std::string& label = "unknown");
 
 /// Writes a PNG atomically. @throws InvalidInput when it cannot be written.
 void writePng(const std::filesystem::path& file, const cv::Mat& image);
