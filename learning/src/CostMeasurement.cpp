@@ -90,8 +90,26 @@ std::optional<CostObservation> CostMeasurement::addSample(const CostSample& samp
   // interval starts from this sample's position, so the turn adds neither time nor length.
   if (!sample.walking || dt <= 0.0) return std::nullopt;
 
+  // Decision (docs/decisions/learning.md, "Gait changes"): at a gait change the old gait's last
+  // raw value (Eq. 19 over exactly Δt) is emitted unsmoothed, attributed to the midpoint of its
+  // own Δt of path. It is the window a stuck reflex fires on (world-format.md: the last Δt below
+  // v_max / c_max); the moving average either never completes for it (the gait walked < 2Δt)
+  // or spreads it over (τ − 2Δt, τ], whose arc-length midpoint lies on the fast approach, before
+  // the terrain that stopped the robot. Without it a gait's costliest observation is lost.
+  std::optional<CostObservation> flushed;
+  if (sample.gait != knots_.back().gait && !raws_.empty()) {
+    const Raw& r = raws_.back();
+    if (r.value == r.value && r.gait == knots_.back().gait && r.tau + kTimeEps >= knots_.back().tau)
+      flushed = observation(r.value, r.tau - options_.window, sample.time, r.gait);
+  }
+
   const Knot& prev = knots_.back();
   knots_.push_back(Knot{prev.tau + dt, prev.s + ds, prev.cost + dcost, sample.p_map, sample.gait});
+  auto smoothed = movingAverage(sample);  // nullopt at a gait change: its raw value is NaN
+  return flushed ? flushed : smoothed;
+}
+
+std::optional<CostObservation> CostMeasurement::movingAverage(const CostSample& sample) {
   const double W = options_.window;
   const double tau = knots_.back().tau;
   // Keep knots back to τ − 2Δt (plus the one before, for interpolation) and raws back to τ − Δt.
@@ -121,9 +139,14 @@ std::optional<CostObservation> CostMeasurement::addSample(const CostSample& samp
     sum += r.value;
   }
   const double per_meter = sum / static_cast<double>(raws_.size());
+  // The average describes the path walked in (τ − 2Δt, τ].
+  return observation(per_meter, tau - 2.0 * W, sample.time, sample.gait);
+}
 
-  // Arc-length midpoint of the path walked in (τ − 2Δt, τ].
-  const Knot first = at(tau - 2.0 * W);
+std::optional<CostObservation> CostMeasurement::observation(double per_meter, double tau_from,
+                                                            Seconds time, GaitId gait) const {
+  // Arc-length midpoint of the path walked in (tau_from, τ_now].
+  const Knot first = at(tau_from);
   const double s_mid = 0.5 * (first.s + knots_.back().s);
   Position2 mid = knots_.back().p;
   for (std::size_t k = 1; k < knots_.size(); ++k) {
@@ -139,10 +162,10 @@ std::optional<CostObservation> CostMeasurement::addSample(const CostSample& samp
   const auto cell = geometry_.cellAt(mid);
   if (!cell) return std::nullopt;
   CostObservation obs;
-  obs.time = sample.time;
+  obs.time = time;
   obs.p_map = mid;
   obs.cell = *cell;
-  obs.gait = sample.gait;
+  obs.gait = gait;
   obs.per_meter_cost = per_meter;
   obs.relative_cost = per_meter / ideal_;
   obs.cost = transform(obs.relative_cost, options_.cost_high);  // Eq. 20

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -85,7 +86,7 @@ TEST(CostMeasurement, GaitChangeInsideTheWindowSuppressesTheMeasurement) {
   CostMeasurement m(grid(), smallProfile());
   const double v0 = 0.05, v1 = 0.0125;
   double x = 0.2;
-  int before = 0, after = 0;
+  int before = 0, after = 0, flushed = 0;
   for (int i = 0; i <= 20 * 40; ++i) {
     const double t = 0.05 * i;
     const int gait = t <= 12.0 + 1e-9 ? 0 : 1;  // intervals after t = 12 s use gait 1
@@ -95,6 +96,16 @@ TEST(CostMeasurement, GaitChangeInsideTheWindowSuppressesTheMeasurement) {
     s.p_map = Position2(x, 1.0);
     s.gait = gait;
     const auto o = m.addSample(s);
+    if (std::abs(t - 12.05) < 1e-9) {
+      // The first sample of the new gait ends the old one: its last raw value (Eq. 19 over
+      // (7, 12] s, unsmoothed) is emitted for gait 0 at the midpoint of that Δt of path.
+      ASSERT_TRUE(o.has_value());
+      EXPECT_EQ(o->gait, 0);
+      EXPECT_NEAR(o->relative_cost, 1.0, 1e-9);
+      EXPECT_NEAR(o->p_map.x(), 0.2 + v0 * 9.5, 1e-9);
+      ++flushed;
+      continue;
+    }
     // The average of the last Δt of raw values reaches back to the raw window ending at
     // τ − Δt + one sample, i.e. to t = 12 s at t = 21.95 s.
     if (t > 12.0 + 1e-9 && t < 21.95 - 1e-9) {
@@ -111,6 +122,7 @@ TEST(CostMeasurement, GaitChangeInsideTheWindowSuppressesTheMeasurement) {
     }
   }
   EXPECT_EQ(before, 41);  // t = 10 .. 12 s
+  EXPECT_EQ(flushed, 1);
   EXPECT_GT(after, 300);
   // The stuck window ignores gaits: speed is known throughout.
   EXPECT_TRUE(m.meanWalkingSpeed().has_value());
@@ -157,6 +169,46 @@ TEST(CostMeasurement, StuckRobotCostsCHighAndIsBelowTheStuckSpeed) {
   EXPECT_DOUBLE_EQ(last->cost, 20.0);
   ASSERT_TRUE(m.meanWalkingSpeed().has_value());
   EXPECT_LT(*m.meanWalkingSpeed(), 0.05 / 20.0);  // stuck: v < v_max / c_max
+}
+
+TEST(CostMeasurement, TheStuckWindowIsMeasuredOnTheTerrainThatStoppedTheRobot) {
+  // The fast gait walks 20 s of pavement at v_max, then turf at 3 % of it; after Δt on turf the
+  // stuck reflex (world-format.md) switches to the tall gait. The smoothed measurements put
+  // their midpoint on the approach; the unsmoothed Δt window at the change must land on the
+  // turf with the turf's cost, v_max / v_turf.
+  CostMeasurement m(grid(), smallProfile());
+  const double v_fast = 0.05, v_turf = 0.0015, v_tall = 0.01;
+  const double turf_x = 1.2125;
+  std::optional<CostObservation> at_change;
+  double max_before = 0.0;
+  for (int i = 0; i <= 20 * 40; ++i) {
+    const double t = 0.05 * i;
+    const int gait = t <= 25.0 + 1e-9 ? 0 : 1;
+    // On the turf edge at t = 20 s; tall from t = 25 s.
+    const double x = turf_x - v_fast * std::max(20.0 - t, 0.0) +
+                     v_turf * std::clamp(t - 20.0, 0.0, 5.0) + v_tall * std::max(t - 25.0, 0.0);
+    CostSample s;
+    s.time = t;
+    s.p_map = Position2(x, 1.0);
+    s.gait = gait;
+    const auto o = m.addSample(s);
+    if (t <= 25.0 + 1e-9) {
+      if (t >= 20.0 + 1e-9 && t < 25.0 - 1e-9) {
+        ASSERT_TRUE(m.meanWalkingSpeed().has_value());
+      }
+      if (o) max_before = std::max(max_before, o->relative_cost);
+    } else if (std::abs(t - 25.05) < 1e-9) {
+      at_change = o;
+    }
+  }
+  EXPECT_LT(*m.meanWalkingSpeed(), 1.0);  // bookkeeping still runs
+  ASSERT_TRUE(at_change.has_value());
+  EXPECT_EQ(at_change->gait, 0);
+  EXPECT_NEAR(at_change->relative_cost, v_fast / v_turf, 0.05 * v_fast / v_turf);
+  EXPECT_GE(at_change->p_map.x(), turf_x);  // on the turf, not on the approach
+  EXPECT_TRUE((at_change->cell == grid().cellOf(Position2(turf_x + 0.001, 1.0))).all());
+  // The smoothed values of the same walk never reached the turf's cost.
+  EXPECT_LT(max_before, 0.75 * v_fast / v_turf);
 }
 
 TEST(CostMeasurement, PluggableCostSignal) {

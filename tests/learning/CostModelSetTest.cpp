@@ -93,7 +93,7 @@ TEST(CostModelSet, BestGaitAndCostPerCellEq13) {
   EXPECT_LT(tall(10, 30), tall(70, 30));
   EXPECT_NEAR(tall(10, 30), lt::transformedCost(0.25), 0.05);
   EXPECT_TRUE(((best <= fast) && (best <= tall)).all());
-  EXPECT_THROW(set.model(2), travex::InvalidInput);
+  EXPECT_THROW((void)set.model(2), travex::InvalidInput);
   CostObservation o;
   o.gait = 5;
   EXPECT_THROW(set.insertMeasurement(o), travex::InvalidInput);

@@ -102,6 +102,12 @@ class CostMeasurement {
   };
   /// Knot state interpolated at walking time tau (tau within the kept knots).
   [[nodiscard]] Knot at(double tau) const;
+  /// Adds the raw value of the newest knot and returns the moving average when it is complete.
+  std::optional<CostObservation> movingAverage(const CostSample& sample);
+  /// A measurement of `per_meter` [cost/m] at the arc-length midpoint of the path walked since
+  /// walking time tau_from (nullopt when the midpoint is outside the grid).
+  [[nodiscard]] std::optional<CostObservation> observation(double per_meter, double tau_from,
+                                                           Seconds time, GaitId gait) const;
 
   GridGeometry geometry_;
   Options options_;
