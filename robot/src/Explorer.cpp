@@ -312,10 +312,15 @@ void Explorer::plan() {
   ++result_.replans;
   refreshValid();
   const auto cm_options = planning::CostMapOptions::fromParameters(params_);
-  // Every method plans on the learned merged cost (Eq. 12); spatial-only differs in its goals
-  // (Γ_P only) and its reactive gaits, so what it learns is what its routes happen to cross
-  // (the paper's Figure 8F/G: its maps after runs that avoided or traversed the rough terrain).
-  cost_map_ = planning::CostMap::fromGaitCosts(gaitCosts(), valid_, geometry_, cm_options);
+  // Proposed and greedy plan on the learned merged cost (Eq. 12) and walk Algorithm 4's gaits.
+  // Decision (docs/decisions/explorer.md): spatial-only plans on the learned cost of the gait its
+  // reactive controller walks (gait 0, Controller::policyGait) — it cannot choose the cheaper
+  // gait Eq. 12's minimum assumes — so once it has been stuck on a terrain it routes around it,
+  // and what it learns is what its routes happen to cross (the paper's Figure 8F/G: its maps
+  // after runs that avoided or traversed the rough terrain).
+  std::vector<Layer> costs = gaitCosts();
+  if (options_.method == ExplorationMethod::SpatialOnly) costs.resize(1);
+  cost_map_ = planning::CostMap::fromGaitCosts(costs, valid_, geometry_, cm_options);
   const planning::GridPlanner planner(cost_map_);
   const std::vector<Goal> goals = currentGoals();
   current_.reset();

@@ -40,7 +40,7 @@ TEST(Explorer, TinyExplorationEndsWithNoGoalsAndLearnsTurfIsCostly) {
   EXPECT_GE(turf, 5.0 * pavement) << "pavement " << pavement << " turf " << turf;
 }
 
-TEST(Explorer, SpatialOnlyPlansOnWhatItLearnedWithReactiveGaits) {
+TEST(Explorer, SpatialOnlyPlansOnItsReactiveGaitsLearnedCost) {
   const std::string dir = test::worldDir("courtyard-small");
   if (!std::filesystem::exists(dir + "/world.yaml"))
     GTEST_SKIP() << "datasets/worlds/courtyard-small is missing";
@@ -52,10 +52,18 @@ TEST(Explorer, SpatialOnlyPlansOnWhatItLearnedWithReactiveGaits) {
   ASSERT_GT(e.result().replans, 0);
   // Gaits stay reactive (fast by default, the reflex when stuck) ...
   EXPECT_EQ(e.controller().policy(), Controller::Policy::Reactive);
-  // ... but the routes use the merged learned cost (Eq. 12) of every gait, not the flat Eq. 5.
+  // ... and the routes use the learned cost of the gait the reactive controller walks (the
+  // default gait 0), not the flat Eq. 5 and not Eq. 12's minimum over gaits it cannot choose.
   const planning::CostMap& cm = e.costMap();
   EXPECT_FALSE(cm.isFlat());
-  EXPECT_EQ(cm.gaitCount(), static_cast<int>(w->gaits().size()));
+  EXPECT_EQ(cm.gaitCount(), 1);
+  EXPECT_TRUE((cm.bestGait() <= 0).all());
+  // The proposed method plans on every gait's cost.
+  Explorer q(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  while (q.result().replans == 0 && q.now() < 300.0 && q.step()) {
+  }
+  ASSERT_GT(q.result().replans, 0);
+  EXPECT_EQ(q.costMap().gaitCount(), static_cast<int>(w->gaits().size()));
   // Spatial-only pursues no cost goal.
   ASSERT_TRUE(e.currentGoal().has_value());
   EXPECT_FALSE(e.currentGoalGait().has_value());
