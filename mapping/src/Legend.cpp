@@ -75,19 +75,24 @@ void drawSwatch(cv::Mat& panel, cv::Point at, const Swatch& s) {
   cv::rectangle(panel, box, kInk, 1);
 }
 
-/// Rows the swatches need when wrapped to `width`.
-int swatchRows(const std::vector<Swatch>& swatches, int width) {
-  if (swatches.empty()) return 0;
-  int rows = 1, x = 0;
+/// Where each swatch goes when the row wraps at `width`: its x, its row and its label's width.
+struct SwatchPlace {
+  int x, row, label_width;
+};
+std::vector<SwatchPlace> layoutSwatches(const std::vector<Swatch>& swatches, int width) {
+  std::vector<SwatchPlace> places;
+  int x = 0, row = 0;
   for (const auto& s : swatches) {
-    const int w = kSwatchSize + 4 + std::min(textWidth(s.label, 0.45), width / 2) + 14;
+    const int label_w = std::min(textWidth(s.label, 0.45), width / 2);
+    const int w = kSwatchSize + 4 + label_w + 14;
     if (x > 0 && x + w > width) {
-      ++rows;
       x = 0;
+      ++row;
     }
+    places.push_back({x, row, label_w});
     x += w;
   }
-  return rows;
+  return places;
 }
 }  // namespace
 
@@ -99,7 +104,8 @@ cv::Mat annotate(const cv::Mat& image, const Legend& legend) {
   const int width = std::max(bgr.cols, kMinPanelWidth);
   const int inner = width - 2 * kMargin;
   const int bar_h = legend.bar ? kBarHeight + 18 : 0;
-  const int rows = swatchRows(legend.swatches, inner);
+  const std::vector<SwatchPlace> places = layoutSwatches(legend.swatches, inner);
+  const int rows = places.empty() ? 0 : places.back().row + 1;
   const int legend_h = (bar_h > 0 || rows > 0) ? 6 + bar_h + rows * kRowHeight : 0;
   cv::Mat panel(kTitleHeight + bgr.rows + legend_h, width, CV_8UC3, cv::Scalar(255, 255, 255));
   bgr.copyTo(panel(cv::Rect(0, kTitleHeight, bgr.cols, bgr.rows)));
@@ -126,17 +132,12 @@ cv::Mat annotate(const cv::Mat& image, const Legend& legend) {
                 cv::LINE_AA);
     y += bar_h;
   }
-  int x = 0;
-  for (const auto& s : legend.swatches) {
-    const int label_w = std::min(textWidth(s.label, 0.45), inner / 2);
-    const int w = kSwatchSize + 4 + label_w + 14;
-    if (x > 0 && x + w > inner) {
-      x = 0;
-      y += kRowHeight;
-    }
-    drawSwatch(panel, {kMargin + x, y + 3}, s);
-    putLabel(panel, s.label, {kMargin + x + kSwatchSize + 4, y + 14}, label_w);
-    x += w;
+  for (std::size_t k = 0; k < places.size(); ++k) {
+    const SwatchPlace& p = places[k];
+    const int row_y = y + p.row * kRowHeight;
+    drawSwatch(panel, {kMargin + p.x, row_y + 3}, legend.swatches[k]);
+    putLabel(panel, legend.swatches[k].label, {kMargin + p.x + kSwatchSize + 4, row_y + 14},
+             p.label_width);
   }
   return panel;
 }

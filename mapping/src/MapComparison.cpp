@@ -4,7 +4,6 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "travex/core/Error.hpp"
@@ -453,23 +452,18 @@ double writeComparisonPngs(const MapComparison& c, const fs::path& dir, double r
     px = t < 0 ? cv::Vec3b(255, w, w) : cv::Vec3b(w, w, 255);
     return true;
   });
-  const auto up = [scale](const cv::Mat& m) {
-    cv::Mat out;
-    cv::resize(m, out, cv::Size(), std::max(scale, 1), std::max(scale, 1), cv::INTER_NEAREST);
-    return out;
-  };
   std::ostringstream r, h;
   r << std::setprecision(3) << range;
   h << std::setprecision(3) << 0.5 * range;
   const auto half = static_cast<std::uint8_t>(128);
-  writePng(annotate(up(err), {"Elevation error, map - reference [m]",
-                              {},
-                              {{cv::Vec3b(255, 0, 0), "-" + r.str() + " or lower"},
-                               {cv::Vec3b(255, half, half), "-" + h.str()},
-                               {cv::Vec3b(255, 255, 255), "0"},
-                               {cv::Vec3b(half, half, 255), "+" + h.str()},
-                               {cv::Vec3b(0, 0, 255), "+" + r.str() + " or higher"},
-                               unknownSwatch("not compared")}}),
+  writePng(annotate(upscale(err, scale), {"Elevation error, map - reference [m]",
+                                          {},
+                                          {{cv::Vec3b(255, 0, 0), "-" + r.str() + " or lower"},
+                                           {cv::Vec3b(255, half, half), "-" + h.str()},
+                                           {cv::Vec3b(255, 255, 255), "0"},
+                                           {cv::Vec3b(half, half, 255), "+" + h.str()},
+                                           {cv::Vec3b(0, 0, 255), "+" + r.str() + " or higher"},
+                                           unknownSwatch("not compared")}}),
            dir / "elevation_error.png");
   const cv::Mat pass = paint(g, [&](int ix, int iy, cv::Vec3b& px) {
     const float v = c.passability_agreement(ix, iy);
@@ -490,13 +484,13 @@ double writeComparisonPngs(const MapComparison& c, const fs::path& dir, double r
     }
     return true;
   });
-  writePng(annotate(up(pass), {"Passability, map against reference",
-                               {},
-                               {{cv::Vec3b(255, 255, 255), "both passable"},
-                                {cv::Vec3b(0, 0, 0), "both obstacle"},
-                                {cv::Vec3b(0, 0, 230), "map passable, truly obstacle"},
-                                {cv::Vec3b(230, 80, 0), "map obstacle, truly passable"},
-                                unknownSwatch("not compared")}}),
+  writePng(annotate(upscale(pass, scale), {"Passability, map against reference",
+                                           {},
+                                           {{cv::Vec3b(255, 255, 255), "both passable"},
+                                            {cv::Vec3b(0, 0, 0), "both obstacle"},
+                                            {cv::Vec3b(0, 0, 230), "map passable, truly obstacle"},
+                                            {cv::Vec3b(230, 80, 0), "map obstacle, truly passable"},
+                                            unknownSwatch("not compared")}}),
            dir / "passability_disagreement.png");
   const cv::Mat unk = paint(g, [&](int ix, int iy, cv::Vec3b& px) {
     const float v = c.unknown(ix, iy);
@@ -504,11 +498,11 @@ double writeComparisonPngs(const MapComparison& c, const fs::path& dir, double r
     px = v > 0.5f ? cv::Vec3b(40, 40, 220) : cv::Vec3b(170, 230, 170);
     return true;
   });
-  writePng(annotate(up(unk), {"Coverage of the reference footprint",
-                              {},
-                              {{cv::Vec3b(170, 230, 170), "known in the map"},
-                               {cv::Vec3b(40, 40, 220), "unknown in the map"},
-                               unknownSwatch("outside the footprint")}}),
+  writePng(annotate(upscale(unk, scale), {"Coverage of the reference footprint",
+                                          {},
+                                          {{cv::Vec3b(170, 230, 170), "known in the map"},
+                                           {cv::Vec3b(40, 40, 220), "unknown in the map"},
+                                           unknownSwatch("outside the footprint")}}),
            dir / "unknown_cells.png");
   return range;
 }

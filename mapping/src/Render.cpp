@@ -84,11 +84,15 @@ cv::Mat renderRgb(const Layer& r, const Layer& g, const Layer& b) {
                });
 }
 
+cv::Mat upscale(const cv::Mat& image, int scale) {
+  if (scale <= 1) return image.clone();
+  cv::Mat out;
+  cv::resize(image, out, cv::Size(image.cols * scale, image.rows * scale), 0, 0, cv::INTER_NEAREST);
+  return out;
+}
+
 void writePng(const cv::Mat& image, const fs::path& png, int scale) {
-  cv::Mat out = image;
-  if (scale > 1)
-    cv::resize(image, out, cv::Size(image.cols * scale, image.rows * scale), 0, 0,
-               cv::INTER_NEAREST);
+  const cv::Mat out = scale > 1 ? upscale(image, scale) : image;
   writeAtomically(png, [&](const fs::path& tmp) {
     bool ok = false;
     try {

@@ -87,13 +87,6 @@ void drawCells(cv::Mat& image, const GridGeometry& g, int scale,
     cv::circle(image, pixel(g, scale, g.center(c)), std::max(3, scale), bgr, 2, cv::LINE_AA);
 }
 
-cv::Mat upscale(const cv::Mat& image, int scale) {
-  if (scale <= 1) return image.clone();
-  cv::Mat out;
-  cv::resize(image, out, cv::Size(), scale, scale, cv::INTER_NEAREST);
-  return out;
-}
-
 int defaultScale(const GridGeometry& g) { return std::max(1, 600 / std::max(1, g.width)); }
 
 std::vector<Swatch> gaitSwatches(const std::vector<std::string>& gait_names) {

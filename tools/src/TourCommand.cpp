@@ -88,9 +88,9 @@ class TourCommand : public Command {
     std::vector<CellIndex> wp;
     for (const auto& p : tour.points) wp.push_back(g.cellOf(p));
     robot::figures::drawCells(img, g, s, wp, cv::Scalar(255, 120, 0));
-    std::vector<robot::figures::Swatch> sw;
-    for (std::size_t k = 0; k < w.gaits().size(); ++k)
-      sw.push_back({robot::figures::gaitColor(static_cast<GaitId>(k)), w.gaits()[k].name});
+    std::vector<std::string> gait_names;
+    for (const auto& gait : w.gaits()) gait_names.push_back(gait.name);
+    std::vector<robot::figures::Swatch> sw = robot::figures::gaitSwatches(gait_names);
     sw.push_back({cv::Vec3b(255, 120, 0), "waypoint"});
     sw.push_back({cv::Vec3b(255, 255, 255), "start"});
     std::ostringstream title;

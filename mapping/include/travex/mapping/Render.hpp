@@ -33,6 +33,8 @@ inline const std::pair<float, float> kAutoRange{std::numeric_limits<float>::quie
 /// Three 0..255 layers as an 8-bit BGR image; a cell with any NaN channel is unknown.
 [[nodiscard]] cv::Mat renderRgb(const Layer& r, const Layer& g, const Layer& b);
 
+/// Nearest-neighbour enlargement: each pixel becomes scale × scale pixels (a copy for scale ≤ 1).
+[[nodiscard]] cv::Mat upscale(const cv::Mat& image, int scale);
 /// Writes a BGR image as PNG atomically, each cell enlarged to scale × scale pixels.
 /// @throws InvalidInput when the file cannot be written.
 void writePng(const cv::Mat& bgr, const std::filesystem::path& png, int scale = 1);

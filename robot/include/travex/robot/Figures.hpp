@@ -38,8 +38,8 @@ void drawPath(cv::Mat& image, const GridGeometry& g, int scale,
 /// Draws markers (circles) at cells.
 void drawCells(cv::Mat& image, const GridGeometry& g, int scale,
                const std::vector<CellIndex>& cells, const cv::Scalar& bgr);
-/// Nearest-neighbour upscaling so small grids stay readable.
-[[nodiscard]] cv::Mat upscale(const cv::Mat& image, int scale);
+/// Nearest-neighbour upscaling so small grids stay readable (mapping's Render).
+using mapping::upscale;
 /// A scale that makes the image at least ~600 px wide.
 [[nodiscard]] int defaultScale(const GridGeometry& g);
 // Legends (titles, colour bars, swatches) are mapping's (Legend.hpp).
