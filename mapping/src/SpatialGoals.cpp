@@ -429,6 +429,8 @@ void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_ga
   const float* var = grid.elevationVariance().data();
   const float* pass = grid.passability().data();
   const float* cg = cell_gain.data();
+  const float* unobs = grid.unobservable().data();
+  const float inf = std::numeric_limits<float>::infinity();
   const auto k = static_cast<float>(options_.blocker_sigmas);
   for (int iy = 0; iy < g.height; ++iy)
     for (int ix = 0; ix < g.width; ++ix) {
@@ -439,7 +441,7 @@ void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_ga
         pad_blk_[p] = blockerHeight(h[i], var[i], pass[i], k);
       } else {
         pad_hg_[p] = cg[i];
-        pad_ublk_[p] = unknownBlockerHeight(grid, ix, iy);
+        pad_ublk_[p] = unobs[i] != 0.0f ? inf : unknownBlockerHeight(grid, ix, iy);
       }
     }
   // Summed-area table of counting cells, in padded (fine) coordinates.
@@ -577,6 +579,13 @@ CellIndex SpatialGoals::sensingCell(const ElevationGrid& grid, const CellIndex& 
 void SpatialGoals::forEachObservable(const ElevationGrid& grid, const Layer& cell_gain,
                                      const CellIndex& from,
                                      const std::function<void(const CellIndex&, float)>& visit) {
+  walkObservable(grid, cell_gain, from,
+                 [&](const CellIndex& c, float gain, bool) { visit(c, gain); });
+}
+
+void SpatialGoals::walkObservable(const ElevationGrid& grid, const Layer& cell_gain,
+                                  const CellIndex& from,
+                                  const std::function<void(const CellIndex&, float, bool)>& visit) {
   const auto& g = grid.geometry();
   if (!grid.isKnown(from)) return;
   preparePadded(grid, cell_gain, 1);
@@ -586,8 +595,11 @@ void SpatialGoals::forEachObservable(const ElevationGrid& grid, const Layer& cel
   // The same trie walk as viewshedLanes, one lane.
   std::vector<float> max_slope(static_cast<std::size_t>(rays_.max_depth) + 1);
   std::vector<float> last_h(max_slope.size());
+  // clear[d]: no counting unknown cell lies on the ray before depth d + 1.
+  std::vector<std::uint8_t> clear(max_slope.size());
   max_slope[0] = -std::numeric_limits<float>::infinity();
   last_h[0] = h0;
+  clear[0] = 1;
   for (std::size_t k = 0; k < rays_.dx.size(); ++k) {
     const auto d = static_cast<std::size_t>(rays_.depth[k]);
     const std::size_t i = base + static_cast<std::size_t>(rays_.offset[k]);
@@ -597,8 +609,9 @@ void SpatialGoals::forEachObservable(const ElevationGrid& grid, const Layer& cel
     if (!known && rays_.owner[k] != 0.0f && hg > 0.0f &&
         (targetHeight(last_h[d - 1], h0) - zo) * is >= max_slope[d - 1]) {
       const CellIndex c(from.x() + rays_.dx[k], from.y() + rays_.dy[k]);
-      if (g.contains(c)) visit(c, hg);
+      if (g.contains(c)) visit(c, hg, clear[d - 1] != 0);
     }
+    clear[d] = clear[d - 1] != 0 && (known || !(hg > 0.0f)) ? 1 : 0;
     // One blocking height per cell, as in the kernel; NaN (no blocker) never wins a comparison.
     const float bs =
         blockerSlope(known ? b : pad_ublk_[i], zo, rays_.inv_far[k], rays_.inv_near[k]);
@@ -636,8 +649,9 @@ bool SpatialGoals::observable(const ElevationGrid& grid, const CellIndex& from,
     const auto inv_near =
         static_cast<float>(1.0 / std::max(dist - 0.5 * g.resolution, 0.5 * g.resolution));
     const bool known = std::isfinite(h[i]);
-    const float b =
-        known ? blockerHeight(h[i], var[i], pass[i], k) : unknownBlockerHeight(grid, x, y);
+    const float b = known                               ? blockerHeight(h[i], var[i], pass[i], k)
+                    : grid.unobservable()(x, y) != 0.0f ? std::numeric_limits<float>::infinity()
+                                                        : unknownBlockerHeight(grid, x, y);
     const float bs = blockerSlope(b, zo, inv_far, inv_near);
     if (bs > max_slope) max_slope = bs;  // NaN (no blocker) never wins
     if (known) last_h = h[i];
@@ -719,7 +733,23 @@ std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const L
   // for 2500 s of one run. The rule is applied to the unknown cells themselves, with the same
   // c_min_cells.
   cell_gain_ = computeCellGain(grid, bounds_xyxy, options_.cluster_min_cells);
-  information_gain_ = computeInformationGain(grid, cell_gain_, candidates);
+  if (retired_viewpoints_.empty()) {
+    information_gain_ = computeInformationGain(grid, cell_gain_, candidates);
+  } else {
+    // Retired viewpoints (retire): no candidate within c_radius of one becomes a goal again.
+    Layer open = candidates;
+    const auto& g = grid.geometry();
+    const double rc = options_.cluster_radius / g.resolution;
+    const int R = static_cast<int>(std::floor(rc + 1e-9));
+    const double r2 = rc * rc + 1e-9;
+    for (const auto& v : retired_viewpoints_)
+      for (int y = std::max(v.y() - R, 0); y <= std::min(v.y() + R, g.height - 1); ++y)
+        for (int x = std::max(v.x() - R, 0); x <= std::min(v.x() + R, g.width - 1); ++x) {
+          const double dx = x - v.x(), dy = y - v.y();
+          if (dx * dx + dy * dy <= r2) open(x, y) = 0.0f;
+        }
+    information_gain_ = computeInformationGain(grid, cell_gain_, open);
+  }
   // Decision: a candidate that would see fewer than c_min_cells unknown cells gains nothing —
   // Algorithm 3's "informative patches smaller than c_min_cells are noise" applied to what a
   // viewpoint sees. Without it, on courtyard-large, 69 of a run's 119 retired goals expected to
@@ -734,13 +764,27 @@ std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const L
   return goals_;
 }
 
-void SpatialGoals::retire(const CellIndex& goal, ElevationGrid& grid) {
+std::size_t SpatialGoals::retire(const CellIndex& goal, ElevationGrid& grid) {
+  // Decision (method-notes §9 marks every cell the goal counted): only the cells the sensor had a
+  // clear line to are marked, those whose ray crossed no counting unknown cell on the way. On
+  // courtyard-large, viewpoints outside the building counted ~1000 room cells through the
+  // unmapped cells of its wall (the ring never sees the top of a wall above it); marking them all
+  // left 1453 cells of a room unexplored in one run, and no later goal, not even at its door,
+  // gained from them. A cell seen along a clear line that returned nothing most likely stands
+  // taller than the sensor (a wall or box top), so marked cells block rays (preparePadded,
+  // observable): the room behind such a wall stops counting for viewpoints outside it, and stays
+  // counting for viewpoints that see it through the door. The viewpoint itself is retired too
+  // (identify), so a goal whose remaining cells hide behind unmarked unknown cells is not chosen
+  // again and exploration still ends.
   const Layer gain = computeCellGain(grid, bounds_, options_.cluster_min_cells);
   std::vector<CellIndex> cells;
-  forEachObservable(grid, gain, sensingCell(grid, goal),
-                    [&](const CellIndex& c, float) { cells.push_back(c); });
+  walkObservable(grid, gain, sensingCell(grid, goal), [&](const CellIndex& c, float, bool clear) {
+    if (clear) cells.push_back(c);
+  });
   for (const auto& c : cells) grid.markUnobservable(c);
+  retired_viewpoints_.push_back(goal);
   ++retired_count_;
+  return cells.size();
 }
 
 }  // namespace travex::mapping

@@ -243,12 +243,18 @@ void Explorer::updateSpatialGoals() {
   Layer candidates = planner.reachableMask(robotCell());
   spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
   // A reached goal whose gain did not fall (an obstacle top taller than the sensor, a hole under
-  // an overhang) is retired and its unknown cells marked unobservable (method-notes §9).
+  // an overhang) is retired: the viewpoint, and the unknown cells it had a clear line to, which
+  // are marked unobservable (method-notes §9; SpatialGoals::retire says how it narrows §9).
   bool retired = false;
+  std::vector<CellIndex> done;
   for (const auto& r : reached_spatial_) {
+    if (std::any_of(done.begin(), done.end(),
+                    [&](const CellIndex& c) { return (c == r.cell).all(); }))
+      continue;  // reached twice between two identifications
     const float now_gain = spatial_.informationGain()(r.cell.x(), r.cell.y());
     if (std::isfinite(now_gain) && now_gain > 0.f && now_gain >= 0.9f * r.gain) {
       spatial_.retire(r.cell, grid_);
+      done.push_back(r.cell);
       retired = true;
     }
   }

@@ -336,7 +336,7 @@ TEST(SpatialGoals, UnknownCellsOutsideTheBoundsNeverCount) {
   EXPECT_THROW(goals.identify(grid, Layer::Zero(3, 3), kNoBounds), travex::InvalidInput);
 }
 
-TEST(SpatialGoals, RetiringAGoalDropsItsGainToZero) {
+TEST(SpatialGoals, RetiringAGoalMarksWhatItHadAClearLineToAndRetiresTheViewpoint) {
   const GridGeometry g{0.1, Position2::Zero(), 40, 40};
   // Known floor ix ≤ 19 with an unknown pit inside it (a hole the sensor cannot see into).
   const auto base = makeGrid(g, [](int ix, int iy) {
@@ -359,15 +359,72 @@ TEST(SpatialGoals, RetiringAGoalDropsItsGainToZero) {
   for (int iy = 8; iy <= 10; ++iy)
     for (int ix = 8; ix <= 10; ++ix) pit += goals.cellGain()(ix, iy);
   EXPECT_NEAR(before, pit, 1e-5f);
+  const float diagonal_before = goals.informationGain()(2, 2);
+  ASSERT_GT(diagonal_before, 1.0f);
   EXPECT_EQ(goals.retiredCount(), 0u);
-  goals.retire(goal, grid);
+  const std::size_t marked = goals.retire(goal, grid);
   EXPECT_EQ(goals.retiredCount(), 1u);
-  EXPECT_EQ(grid.unobservable().sum(), 9.0f);
+  ASSERT_EQ(goals.retiredViewpoints().size(), 1u);
+  EXPECT_TRUE((goals.retiredViewpoints().front() == goal).all());
+  // From (5, 5), on the pit's diagonal, only its near corner has a clear line; the rest of the
+  // pit lies behind counting pit cells.
+  EXPECT_EQ(marked, 1u);
+  EXPECT_EQ(grid.unobservable().sum(), 1.0f);
+  EXPECT_EQ(grid.unobservable()(8, 8), 1.0f);
   goals.identify(grid, cand, kNoBounds);
+  // The viewpoint and its c_radius disc are no longer candidates.
   EXPECT_EQ(goals.informationGain()(goal.x(), goal.y()), 0.0f);
-  EXPECT_EQ(goals.cellGain()(9, 9), 0.0f);
+  EXPECT_EQ(goals.informationGain()(goal.x() + 2, goal.y() + 2), 0.0f);
+  EXPECT_EQ(goals.cellGain()(8, 8), 0.0f);
+  EXPECT_GT(goals.cellGain()(9, 9), 0.0f);
+  // The marked corner blocks like a wall: from (2, 2), on the same diagonal and outside the
+  // retired disc, the gain falls by more than the corner's own 4/9 (the centre behind it hides).
+  EXPECT_LT(goals.informationGain()(2, 2), diagonal_before - 4.0f / 9.0f - 1e-3f);
+  // The far side of the pit still gains, from a viewpoint across it.
+  EXPECT_GT(goals.informationGain()(13, 13), 0.0f);
   // Cells near the frontier still gain.
   EXPECT_GT(goals.informationGain()(17, 20), 0.0f);
+}
+
+TEST(SpatialGoals, RetiringAViewpointOutsideAnUnmappedWallKeepsTheRoomForItsDoor) {
+  // Known floor ix ≤ 19; an unmapped wall column ix = 20 (the sensor never sees its top) with a
+  // known door gap at iy 18..22; the room ix ≥ 21 is unknown.
+  const GridGeometry g{0.1, Position2::Zero(), 40, 40};
+  auto grid = makeGrid(g, [](int ix, int iy) {
+    if (ix <= 19) return 0.0;
+    if (ix == 20 && iy >= 18 && iy <= 22) return 0.0;
+    return double(NAN);
+  });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.5;
+  opt.cluster_min_cells = 1;
+  opt.cluster_radius = 0.3;
+  SpatialGoals goals(opt);
+  const auto cand = knownCandidates(grid);
+  goals.identify(grid, cand, kNoBounds);
+  const CellIndex outside(17, 5), door(19, 20), beside(17, 9);
+  const float door_before = goals.informationGain()(door.x(), door.y());
+  ASSERT_GT(goals.informationGain()(outside.x(), outside.y()), 0.0f);
+  ASSERT_GT(goals.informationGain()(beside.x(), beside.y()), 0.0f);
+  ASSERT_GT(door_before, 0.0f);
+  goals.retire(outside, grid);
+  // Only wall cells are marked: the room behind was counted through unknown wall cells.
+  int wall = 0, room = 0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 20; ix < g.width; ++ix)
+      if (grid.unobservable()(ix, iy) != 0.0f) (ix == 20 ? wall : room) += 1;
+  EXPECT_GT(wall, 0);
+  EXPECT_EQ(room, 0);
+  goals.identify(grid, cand, kNoBounds);
+  // The marked wall now hides the room from the next viewpoint along it ...
+  EXPECT_LT(goals.informationGain()(beside.x(), beside.y()), 0.5f * door_before);
+  // ... but the door still sees into it.
+  EXPECT_GT(goals.informationGain()(door.x(), door.y()), 0.9f * door_before);
+  // The one-ray-per-target baseline treats the marked cells the same way.
+  const Layer naive = goals.computeInformationGainNaive(grid, goals.cellGain(),
+                                                        onlyCandidate(g, beside.x(), beside.y()));
+  EXPECT_NEAR(naive(beside.x(), beside.y()), goals.informationGain()(beside.x(), beside.y()),
+              0.1f * (1.0f + naive(beside.x(), beside.y())));
 }
 
 TEST(SpatialGoals, ClusterRepresentativesAlgorithm3) {

@@ -47,17 +47,17 @@ struct SpatialGoalOptions {
 /// blocks the ray if b > z_o + (H − z_o)·s/S, S the target's distance and s the distance of c's
 /// far edge (b below the sensor) or near edge (b above it). b = h(c) − kσ_h(c)
 /// (k = blocker_sigmas) for a known cell, h(c) for an obstacle cell (passability 0 on the grid's
-/// last updatePassability), the highest obstacle 8-neighbour's h for an unknown cell beside one;
-/// other unknown cells never block. A candidate that sees fewer than c_min_cells counting cells
-/// gains nothing.
-/// The fast path is a radial viewshed: rays from the cell to every cell on the perimeter of the
-/// r_sensor disc, marched with Amanatides–Woo steps while keeping the largest blocker slope; each
-/// disc cell is evaluated on the one ray that passes through it closest to its centre direction
-/// (so every cell is counted once). The rays are merged into a trie, so their shared first cells
-/// are marched once, and sixteen neighbouring sensing cells are marched at once (SIMD, AVX2 when
-/// the CPU has it); subtrees whose cells hold no counting cell are skipped. Complexity per
-/// identify: O(active candidates · ~1.3·π·R²) with R the sensor range in cells; only candidates
-/// within r_sensor of a counting cell are active.
+/// last updatePassability), the highest obstacle 8-neighbour's h for an unknown cell beside one,
+/// +∞ for an unknown cell marked unobservable (retire); other unknown cells never block. A
+/// candidate that sees fewer than c_min_cells counting cells gains nothing. The fast path is a
+/// radial viewshed: rays from the cell to every cell on the perimeter of the r_sensor disc, marched
+/// with Amanatides–Woo steps while keeping the largest blocker slope; each disc cell is evaluated
+/// on the one ray that passes through it closest to its centre direction (so every cell is counted
+/// once). The rays are merged into a trie, so their shared first cells are marched once, and
+/// sixteen neighbouring sensing cells are marched at once (SIMD, AVX2 when the CPU has it);
+/// subtrees whose cells hold no counting cell are skipped. Complexity per identify: O(active
+/// candidates · ~1.3·π·R²) with R the sensor range in cells; only candidates within r_sensor of a
+/// counting cell are active.
 class SpatialGoals {
  public:
   explicit SpatialGoals(const SpatialGoalOptions& options = {});
@@ -86,9 +86,17 @@ class SpatialGoals {
   /// The goals of the last identify.
   [[nodiscard]] const std::vector<CellIndex>& goals() const { return goals_; }
 
-  /// Retires a goal that did not clear (method-notes §9): the unknown cells its I_model counts on
-  /// the current map (with the last identify's bounds) are marked unobservable in `grid`.
-  void retire(const CellIndex& goal, ElevationGrid& grid);
+  /// Retires a goal that did not clear (method-notes §9, narrowed): of the unknown cells its
+  /// I_model counts on the current map (with the last identify's bounds), those on a clear line
+  /// (no counting unknown cell between sensor and cell) are marked unobservable in `grid`, and
+  /// from then on block rays like a wall; later identify calls offer no candidate within
+  /// c_radius of the goal.
+  /// @return the number of cells marked.
+  std::size_t retire(const CellIndex& goal, ElevationGrid& grid);
+  /// The goals retired so far, in order.
+  [[nodiscard]] const std::vector<CellIndex>& retiredViewpoints() const {
+    return retired_viewpoints_;
+  }
   /// Number of goals retired so far.
   [[nodiscard]] std::size_t retiredCount() const { return retired_count_; }
 
@@ -153,6 +161,9 @@ class SpatialGoals {
     std::int32_t max_depth = 0;
     std::array<int, 3> layout{-1, -1, -1};  ///< (stride, padded height, pitch) of `offset`
   };
+  /// forEachObservable, also telling each cell whether its ray crossed no counting unknown cell.
+  void walkObservable(const ElevationGrid& grid, const Layer& cell_gain, const CellIndex& from,
+                      const std::function<void(const CellIndex&, float, bool)>& visit);
   void prepareRays(double radius_cells, double resolution);
   void preparePadded(const ElevationGrid& grid, const Layer& cell_gain, int stride);
   /// Index of padded cell (X, Y) in the layout of `stride` column-decimated copies: copy X mod s
@@ -164,6 +175,7 @@ class SpatialGoals {
   std::vector<CellIndex> goals_;
   std::array<double, 4> bounds_ = kNoBounds;
   std::size_t retired_count_ = 0;
+  std::vector<CellIndex> retired_viewpoints_;
 
   RayTrie rays_;
   // Padded copies of the grid: pad_hg_ holds the elevation of known cells and I_cell of unknown
