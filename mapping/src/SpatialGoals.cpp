@@ -768,14 +768,14 @@ std::size_t SpatialGoals::retire(const CellIndex& goal, ElevationGrid& grid) {
   // Decision (method-notes §9 marks every cell the goal counted): only the cells the sensor had a
   // clear line to are marked, those whose ray crossed no counting unknown cell on the way. On
   // courtyard-large, viewpoints outside the building counted ~1000 room cells through the
-  // unmapped cells of its wall (the ring never sees the top of a wall above it); marking them all
-  // left 1453 cells of a room unexplored in one run, and no later goal, not even at its door,
-  // gained from them. A cell seen along a clear line that returned nothing most likely stands
-  // taller than the sensor (a wall or box top), so marked cells block rays (preparePadded,
-  // observable): the room behind such a wall stops counting for viewpoints outside it, and stays
-  // counting for viewpoints that see it through the door. The viewpoint itself is retired too
-  // (identify), so a goal whose remaining cells hide behind unmarked unknown cells is not chosen
-  // again and exploration still ends.
+  // unmapped cells of its wall (the ring maps a wall's top only where it sees the face nearly
+  // square, unknownBlockerHeight); marking them all left 1453 cells of a room unexplored in one
+  // run, and no later goal, not even at its door, gained from them. A cell seen along a clear line
+  // that returned nothing most likely stands taller than the sensor (a wall or box top), so marked
+  // cells block rays (preparePadded, observable): the room behind such a wall stops counting for
+  // viewpoints outside it, and stays counting for viewpoints that see it through the door. The
+  // viewpoint itself is retired too (identify), so a goal whose remaining cells hide behind
+  // unmarked unknown cells is not chosen again and exploration still ends.
   const Layer gain = computeCellGain(grid, bounds_, options_.cluster_min_cells);
   std::vector<CellIndex> cells;
   walkObservable(grid, gain, sensingCell(grid, goal), [&](const CellIndex& c, float, bool clear) {
