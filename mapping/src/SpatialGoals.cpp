@@ -783,7 +783,6 @@ std::size_t SpatialGoals::retire(const CellIndex& goal, ElevationGrid& grid) {
   });
   for (const auto& c : cells) grid.markUnobservable(c);
   retired_viewpoints_.push_back(goal);
-  ++retired_count_;
   return cells.size();
 }
 

@@ -98,7 +98,7 @@ class SpatialGoals {
     return retired_viewpoints_;
   }
   /// Number of goals retired so far.
-  [[nodiscard]] std::size_t retiredCount() const { return retired_count_; }
+  [[nodiscard]] std::size_t retiredCount() const { return retired_viewpoints_.size(); }
 
   // --- building blocks (public for tests and for the benchmark's baselines) ---
 
@@ -174,7 +174,6 @@ class SpatialGoals {
   Layer information_gain_, cell_gain_, visible_count_;
   std::vector<CellIndex> goals_;
   std::array<double, 4> bounds_ = kNoBounds;
-  std::size_t retired_count_ = 0;
   std::vector<CellIndex> retired_viewpoints_;
 
   RayTrie rays_;
