@@ -430,7 +430,9 @@ void Explorer::checkGoalReached() {
     ++result_.spatial_goals_reached;
     reached_spatial_.push_back(
         {current_site_, spatial_.informationGain()(current_site_.x(), current_site_.y())});
-    if (options_.look_around_at_spatial_goals) {
+    // The look-around turns a limited field of view; an omnidirectional ring already sees all
+    // round, so turning it in place would only spend time (decision, docs/decisions/explorer.md).
+    if (options_.look_around_at_spatial_goals && world_->sensor().type != SensorType::Ring) {
       controller_.stop();
       sim_.turnInPlace(2.0 * M_PI);
       looking_around_ = true;

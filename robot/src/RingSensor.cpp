@@ -1,5 +1,6 @@
 #include "travex/robot/RingSensor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "travex/core/Error.hpp"
@@ -51,13 +52,29 @@ perception::ColoredCloud RingSensor::sense(const Pose2& robot_pose, Seconds stam
       const Eigen::Vector3d d(c.x() - o.x(), c.y() - o.y(), z(ix, iy) - o.z());
       const double dist = d.norm();
       if (dist > range || dist <= kShort) continue;
+      cells_.push_back(g.linear(ix, iy));
+      if (z(ix, iy) > o.z()) {
+        // Decision: a cell above the sensor cannot show its top, so it is seen by its side: the
+        // horizontal ray at sensor height to the nearest point of its footprint must be clear.
+        // A wall or box then shows every cell of its near face, at any angle, as the pinhole
+        // camera's rays do; its second row and everything behind it stay hidden. Aimed at the
+        // column entry (the rule below), a cell more than 45° off the wall's normal was entered
+        // through its neighbour's face and stayed unseen, so a wall seen obliquely was never
+        // mapped and the viewshed looked through it (docs/decisions/robot.md).
+        const double half = 0.5 * g.resolution;
+        const Eigen::Vector3d h(std::clamp(o.x(), c.x() - half, c.x() + half) - o.x(),
+                                std::clamp(o.y(), c.y() - half, c.y() + half) - o.y(), 0.0);
+        const double reach = h.norm();
+        dirs_.push_back(reach > 1e-9 ? Eigen::Vector3f((h / reach).cast<float>())
+                                     : Eigen::Vector3f::UnitX());
+        dist_.push_back(static_cast<float>(std::max(reach - kShort, 1e-4)));
+        continue;
+      }
       // Decision (world-format.md: "no terrain between sensor and cell centre"): the occlusion
       // ray ends where it enters the cell's own column, so the cell's own side face does not hide
-      // its top. A 1 m wall seen from a 0.3 m sensor then shows its nearest cells at their
-      // elevation; with the ray run to the centre, every cell above the sensor stayed unseen.
+      // its top.
       const Eigen::Vector3d u = d / dist;
       const double entry = std::min(columnEntry(o, u, c, 0.5 * g.resolution), dist);
-      cells_.push_back(g.linear(ix, iy));
       dirs_.push_back(u.cast<float>());
       dist_.push_back(static_cast<float>(std::max(entry - kShort, 1e-4)));
     }

@@ -124,6 +124,34 @@ TEST(Explorer, UnreachableUserGoalIsDroppedAndReported) {
       << e.result().drop_reasons.front();
 }
 
+TEST(Explorer, AnOmnidirectionalRingDoesNotLookAroundAtSpatialGoals) {
+  // 4 m × 6 m of flat ground with a 1 m wall across it but for a 1 m gap: the 3 m ring must walk
+  // through the gap to see the far side, so spatial goals are reached.
+  const auto run = [](SensorType sensor, int look_around) {
+    WorldSpec s = test::exampleSpec(sensor);
+    s.has_start = true;
+    s.start = Pose2{Position2(1.05, 1.05), 0.0};
+    const auto w = test::share(test::makeWorld(s, 60, 60, 0.1, [](const Position2& p) {
+      return p.y() > 3.0 && p.y() < 3.2 && p.x() < 5.0 ? 1.0 : 0.0;
+    }));
+    Parameters p = test::worldParameters(*w);
+    p.set("look_around_at_goals", look_around);
+    p.set("sim_camera_stride", 4);  // a quarter of the camera's rays per axis: a faster test
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+    return e.run();
+  };
+  const ExplorationResult ring_on = run(SensorType::Ring, 1), ring_off = run(SensorType::Ring, 0);
+  ASSERT_TRUE(ring_on.finished) << ring_on.reason;
+  EXPECT_GT(ring_on.spatial_goals_reached, 0);
+  EXPECT_EQ(ring_on.exploration_time, ring_off.exploration_time);
+  EXPECT_EQ(ring_on.path_length, ring_off.path_length);
+  // A camera does turn: the same switch changes its run.
+  const ExplorationResult cam_on = run(SensorType::Pinhole, 1),
+                          cam_off = run(SensorType::Pinhole, 0);
+  ASSERT_GT(cam_on.spatial_goals_reached, 0);
+  EXPECT_NE(cam_on.exploration_time, cam_off.exploration_time);
+}
+
 TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   // Every terrain stops both gaits: the robot can turn but never walk.
   WorldSpec s = test::exampleSpec();

@@ -32,9 +32,9 @@ std::set<int> returnedCells(const World& w, const perception::ColoredCloud& c) {
 }
 
 TEST(RingSensor, ReturnsVisibleCellCentresOnlyBehindATallWall) {
-  // Taller than the sensor: hides everything behind it and its own far column. A cell of its
-  // near column (x ∈ [2.0, 2.1)) shows its top when the ray meets the wall's face x = 2.0 inside
-  // that cell's row: a cell's own side face does not hide it, its wall neighbours' faces do.
+  // Taller than the sensor: hides everything behind it and its own far column. Every cell of its
+  // near column (x ∈ [2.0, 2.1)) within range is seen by its face, however obliquely: the pinhole
+  // camera's rays see a wall's face at any angle, and so does the ring.
   const auto w = world(1.0);
   RingSensor ring(w, std::make_shared<const TerrainScene>(*w), 1);
   const Pose2 pose{Position2(0.55, 2.05), 1.0};
@@ -45,22 +45,16 @@ TEST(RingSensor, ReturnsVisibleCellCentresOnlyBehindATallWall) {
   std::set<int> got = returnedCells(*w, cloud);
   std::set<int> expected;
   const GridGeometry& g = w->geometry();
+  int oblique = 0;  // near-face cells more than 45° off the wall's normal
   for (int iy = 0; iy < g.height; ++iy)
     for (int ix = 0; ix < g.width; ++ix) {
       const Position2 c = g.center(ix, iy);
       const Position3 p(c.x(), c.y(), w->elevation()(ix, iy));
       if ((p - o).norm() > 3.0 || c.x() > 2.1) continue;
-      if (c.x() > 2.0) {
-        const double y = o.y() + (2.0 - o.x()) / (c.x() - o.x()) * (c.y() - o.y());
-        const double row = y / g.resolution - iy;  // in [0, 1) when the face hit is in its row
-        if (std::min(std::abs(row), std::abs(row - 1.0)) < 1e-6) {  // on a corner: either way
-          got.erase(g.linear(ix, iy));
-          continue;
-        }
-        if (row < 0.0 || row >= 1.0) continue;
-      }
+      if (c.x() > 2.0 && std::abs(c.y() - o.y()) > c.x() - o.x()) ++oblique;
       expected.insert(g.linear(ix, iy));
     }
+  EXPECT_GT(oblique, 0);
   EXPECT_EQ(got, expected);
   // Points are ordered by cell index.
   for (std::size_t i = 1; i < cloud.size(); ++i)
