@@ -7,6 +7,8 @@
 #include <cmath>
 #include <sstream>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
@@ -18,6 +20,7 @@ namespace {
 struct ColorSum {
   std::uint32_t count = 0;
   float r = 0, g = 0, b = 0;
+  std::uint64_t frame = 0;  ///< the last insertCloud that touched the voxel
 };
 std::uint8_t meanChannel(float sum, std::uint32_t n) {
   return static_cast<std::uint8_t>(
@@ -29,6 +32,7 @@ struct ColorOctree::Impl {
   std::unique_ptr<octomap::ColorOcTree> tree;
   std::unordered_map<octomap::OcTreeKey, ColorSum, octomap::OcTreeKey::KeyHash> colors;
   bool file_colors = false;  ///< colours came from a file: non-white = one observation
+  std::uint64_t frames = 0;  ///< insertCloud calls so far
 
   explicit Impl(double resolution) : tree(std::make_unique<octomap::ColorOcTree>(resolution)) {}
   Impl(const Impl& o)
@@ -71,22 +75,31 @@ void ColorOctree::insertCloud(const perception::ColoredCloud& cloud_map, double 
                         discretize);
   if (!cloud_map.hasColor() || cloud_map.colors.size() != n) return;
   const double max_range2 = max_range > 0.0 ? max_range * max_range : -1.0;
+  // Sum the frame's colours per voxel first, then set each touched voxel's mean once: a frame
+  // puts many points in one voxel, and the tree search per point cost more than the sums.
+  const std::uint64_t frame = ++impl_->frames;
+  std::vector<std::pair<octomap::OcTreeKey, const ColorSum*>> touched;
   for (std::size_t k = 0; k < n; ++k) {
     const auto& p = cloud_map.points[k];
     if (!p.allFinite()) continue;
     if (max_range2 > 0.0 && (p - o).squaredNorm() > max_range2) continue;  // ray was cut
     octomap::OcTreeKey key;
     if (!tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) continue;
-    auto& sum = impl_->colors[key];
+    auto& sum = impl_->colors[key];  // unordered_map: element addresses survive rehashing
     const Rgb8& c = cloud_map.colors[k];
     ++sum.count;
     sum.r += c.r;
     sum.g += c.g;
     sum.b += c.b;
-    if (auto* node = tree.search(key))
-      node->setColor(meanChannel(sum.r, sum.count), meanChannel(sum.g, sum.count),
-                     meanChannel(sum.b, sum.count));
+    if (sum.frame != frame) {
+      sum.frame = frame;
+      touched.emplace_back(key, &sum);
+    }
   }
+  for (const auto& [key, sum] : touched)
+    if (auto* node = tree.search(key))
+      node->setColor(meanChannel(sum->r, sum->count), meanChannel(sum->g, sum->count),
+                     meanChannel(sum->b, sum->count));
 }
 
 void ColorOctree::write(const std::filesystem::path& ot_file) const {
