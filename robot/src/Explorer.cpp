@@ -262,6 +262,7 @@ void Explorer::updateSpatialGoals() {
   if (retired) spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
   result_.retired_goals = spatial_.retiredCount();
   spatial_ready_ = true;
+  spatial_stale_ = false;
   last_site_mask_ = std::move(candidates);
 }
 
@@ -330,6 +331,10 @@ void Explorer::plan() {
   const planning::GridPlanner planner(cost_map_);
   const std::vector<Goal> goals = currentGoals();
   current_.reset();
+  if (goals.empty() && spatial_stale_) {
+    controller_.stop();  // the last goal was just reached: wait for the next identification
+    return;
+  }
   if (goals.empty()) {
     // No goal to pursue, yet the run has not ended: the models are not learned (too few
     // measured cells) or every site of their goals was set aside. Five such plans end the run.
@@ -430,6 +435,15 @@ void Explorer::checkGoalReached() {
     ++result_.spatial_goals_reached;
     reached_spatial_.push_back(
         {current_site_, spatial_.informationGain()(current_site_.x(), current_site_.y())});
+    // A reached goal is done until the next identification says otherwise: without this the
+    // next plan (1 Hz) picked it again at zero distance and "reached" it again, the robot stood
+    // until the 0.33 Hz identification, and the count tripled (a ring does not look around to
+    // bridge the gap). The end condition waits for that identification.
+    const CellIndex site = current_site_;
+    spatial_goals_.erase(std::remove_if(spatial_goals_.begin(), spatial_goals_.end(),
+                                        [&](const CellIndex& c) { return (c == site).all(); }),
+                         spatial_goals_.end());
+    spatial_stale_ = true;
     // The look-around turns a limited field of view; an omnidirectional ring already sees all
     // round, so turning it in place would only spend time (decision, docs/decisions/explorer.md).
     if (options_.look_around_at_spatial_goals && world_->sensor().type != SensorType::Ring) {
@@ -462,7 +476,8 @@ void Explorer::checkGoalReached() {
 }
 
 bool Explorer::checkTermination() {
-  if (!spatial_ready_ || !models_ready_ || sampling_ || looking_around_) return false;
+  if (!spatial_ready_ || !models_ready_ || sampling_ || looking_around_ || spatial_stale_)
+    return false;
   if (!spatial_goals_.empty() || !user_goals_.empty()) return false;
   if (options_.method != ExplorationMethod::SpatialOnly)
     if (!models_.finished()) return false;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include "TestWorlds.hpp"
 #include "travex/robot/Explorer.hpp"
@@ -124,16 +125,44 @@ TEST(Explorer, UnreachableUserGoalIsDroppedAndReported) {
       << e.result().drop_reasons.front();
 }
 
+/// 6 m × 6 m of flat ground with a 1 m wall across it but for a 1 m gap: a robot starting at
+/// (1.05, 1.05) must walk through the gap to see the far side, so spatial goals are reached.
+std::shared_ptr<const World> wallWithAGap(SensorType sensor) {
+  WorldSpec s = test::exampleSpec(sensor);
+  s.has_start = true;
+  s.start = Pose2{Position2(1.05, 1.05), 0.0};
+  return test::share(test::makeWorld(s, 60, 60, 0.1, [](const Position2& p) {
+    return p.y() > 3.0 && p.y() < 3.2 && p.x() < 5.0 ? 1.0 : 0.0;
+  }));
+}
+
+TEST(Explorer, AReachedSpatialGoalIsNotPursuedAgainBeforeTheNextIdentification) {
+  const auto w = wallWithAGap(SensorType::Ring);
+  const Parameters p = test::worldParameters(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+  const Seconds period = 1.0 / p.get("spatial_goal_rate");
+  std::vector<std::pair<CellIndex, Seconds>> reached;
+  std::optional<CellIndex> goal;
+  int count = 0;
+  while (e.step()) {
+    if (e.result().spatial_goals_reached > count) {
+      count = e.result().spatial_goals_reached;
+      ASSERT_TRUE(goal.has_value());
+      // Done: no longer a goal, and not reached again until an identification offers it anew.
+      for (const auto& c : e.spatialGoalCells()) EXPECT_FALSE((c == *goal).all());
+      for (const auto& [c, t] : reached)
+        EXPECT_FALSE((c == *goal).all() && e.now() - t < period) << "reached twice at " << e.now();
+      reached.emplace_back(*goal, e.now());
+    }
+    goal = e.currentGoal();
+  }
+  EXPECT_TRUE(e.result().finished) << e.result().reason;
+  EXPECT_GT(count, 0);
+}
+
 TEST(Explorer, AnOmnidirectionalRingDoesNotLookAroundAtSpatialGoals) {
-  // 4 m × 6 m of flat ground with a 1 m wall across it but for a 1 m gap: the 3 m ring must walk
-  // through the gap to see the far side, so spatial goals are reached.
   const auto run = [](SensorType sensor, int look_around) {
-    WorldSpec s = test::exampleSpec(sensor);
-    s.has_start = true;
-    s.start = Pose2{Position2(1.05, 1.05), 0.0};
-    const auto w = test::share(test::makeWorld(s, 60, 60, 0.1, [](const Position2& p) {
-      return p.y() > 3.0 && p.y() < 3.2 && p.x() < 5.0 ? 1.0 : 0.0;
-    }));
+    const auto w = wallWithAGap(sensor);
     Parameters p = test::worldParameters(*w);
     p.set("look_around_at_goals", look_around);
     p.set("sim_camera_stride", 4);  // a quarter of the camera's rays per axis: a faster test

@@ -186,6 +186,7 @@ class Explorer {
   CellIndex current_site_ = CellIndex::Zero();
   bool sampling_ = false;
   bool looking_around_ = false;
+  bool spatial_stale_ = false;  ///< a spatial goal was reached since the last identification
   struct Reached {
     CellIndex cell;
     float gain;
