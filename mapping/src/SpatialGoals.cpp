@@ -208,6 +208,7 @@ SpatialGoalOptions SpatialGoalOptions::fromParameters(const Parameters& p) {
   o.cluster_min_cells = p.getInt("cluster_min_cells");
   o.camera_height = p.get("camera_height");
   o.gain_stride = p.getInt("gain_stride");
+  o.min_new_cells = p.getInt("spatial_goal_min_new_cells");
   return o;
 }
 
@@ -761,7 +762,38 @@ std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const L
   goals_ = clusterRepresentatives(information_gain_,
                                   options_.cluster_radius / grid.geometry().resolution,
                                   options_.cluster_min_cells);
+  // Decision (the paper is silent; docs/decisions/mapping.md, "Redundant goals"): Algorithm 3
+  // puts a representative every c_radius wherever a candidate sees unknown cells, and with the
+  // large scenario's 10 m ring that is everywhere within 10 m of the unknown. The GTSP then
+  // toured every 2 m of the known area: on courtyard-large (seed 1, spatial-only) 26–44 goals at
+  // a time, most of them seeing only cells that a better goal sees too, and the robot crept
+  // through the brown-green turf from one to the next for 600 s. A goal now has to add cells.
+  if (options_.min_new_cells > 0)
+    goals_ = dropRedundant(grid, cell_gain_, goals_, options_.min_new_cells);
   return goals_;
+}
+
+std::vector<CellIndex> SpatialGoals::dropRedundant(const ElevationGrid& grid,
+                                                   const Layer& cell_gain,
+                                                   const std::vector<CellIndex>& goals,
+                                                   int min_new_cells) {
+  if (goals.empty()) return goals;
+  const GridGeometry& g = grid.geometry();
+  std::vector<std::uint8_t> covered(static_cast<std::size_t>(g.width) * g.height, 0);
+  std::vector<std::size_t> fresh;
+  std::vector<CellIndex> kept;
+  for (const auto& goal : goals) {
+    fresh.clear();
+    forEachObservable(grid, cell_gain, sensingCell(grid, goal), [&](const CellIndex& c, float) {
+      const auto i = static_cast<std::size_t>(g.linear(c));
+      if (!covered[i]) fresh.push_back(i);
+    });
+    // The best goal always stays, so a filter stricter than c_min_cells cannot end exploration.
+    if (!kept.empty() && static_cast<int>(fresh.size()) < min_new_cells) continue;
+    for (const auto i : fresh) covered[i] = 1;
+    kept.push_back(goal);
+  }
+  return kept;
 }
 
 std::size_t SpatialGoals::retire(const CellIndex& goal, ElevationGrid& grid) {

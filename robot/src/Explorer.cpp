@@ -42,6 +42,8 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   o.max_sites_per_goal = p.getInt("max_sites_per_goal");
   o.no_progress_timeout = p.get("no_progress_timeout");
   o.look_around_at_spatial_goals = p.getInt("look_around_at_goals") != 0;
+  o.goal_commitment = p.getInt("goal_commitment") != 0;
+  o.commitment_radius = p.get("cluster_radius");
   return o;
 }
 
@@ -330,7 +332,34 @@ void Explorer::plan() {
   cost_map_ = planning::CostMap::fromGaitCosts(costs, valid_, geometry_, cm_options);
   const planning::GridPlanner planner(cost_map_);
   const std::vector<Goal> goals = currentGoals();
+  // A plan while a goal is being pursued is a goal-set change (a reached or blocked goal resets
+  // current_ first).
+  const std::optional<Goal> previous = current_;
+  const CellIndex previous_site = current_site_;
   current_.reset();
+  if (options_.goal_commitment && previous) {
+    // Decision (docs/decisions/explorer.md, "Commitment"): the goal set changes at every
+    // identification (0.33 Hz), its representatives move as the map grows, and a fresh GTSP
+    // over nearly equal tours flips its first goal: on courtyard-large the robot walked back and
+    // forth between the west and the east goals and reached one spatial goal in 1897 s. While
+    // the pursued goal is still in the set, the robot keeps it and only its path is replanned.
+    CellIndex site;
+    const int k = continuedGoal(*previous, previous_site, goals, site);
+    if (k >= 0) {
+      const planning::PathResult path = planner.aStar(robotCell(), site);
+      if (path.found()) {
+        current_ = goals[static_cast<std::size_t>(k)];
+        current_site_ = site;
+        failed_plans_ = 0;
+        goalless_plan_ = false;
+        std::vector<Position2> points;
+        points.reserve(path.cells.size());
+        for (const auto& c : path.cells) points.push_back(geometry_.center(c));
+        controller_.follow(points);
+        return;
+      }
+    }
+  }
   if (goals.empty() && spatial_stale_) {
     controller_.stop();  // the last goal was just reached: wait for the next identification
     return;
@@ -413,6 +442,38 @@ void Explorer::plan() {
   points.reserve(path.cells.size());
   for (const auto& c : path.cells) points.push_back(geometry_.center(c));
   controller_.follow(points);
+}
+
+int Explorer::continuedGoal(const Goal& previous, const CellIndex& previous_site,
+                            const std::vector<Goal>& goals, CellIndex& site) const {
+  if (previous.spatial && !previous.user) {
+    // Spatial goals are singletons whose representative moves: the nearest within c_radius.
+    const double r = options_.commitment_radius / geometry_.resolution;
+    int best = -1;
+    double best_d2 = r * r + 1e-9;
+    for (std::size_t i = 0; i < goals.size(); ++i) {
+      if (!goals[i].spatial || goals[i].user) continue;
+      const CellIndex d = goals[i].sites.front() - previous_site;
+      const double d2 = static_cast<double>(d.x()) * d.x() + static_cast<double>(d.y()) * d.y();
+      if (d2 <= best_d2) {
+        best_d2 = d2;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best >= 0) site = goals[static_cast<std::size_t>(best)].sites.front();
+    return best;
+  }
+  // Cost and user goals keep their ids: the same goal, if it still offers the same site.
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    if (goals[i].id != previous.id) continue;
+    for (const auto& c : goals[i].sites)
+      if ((c == previous_site).all()) {
+        site = c;
+        return static_cast<int>(i);
+      }
+    return -1;
+  }
+  return -1;
 }
 
 void Explorer::checkGoalReached() {

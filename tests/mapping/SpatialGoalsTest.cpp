@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -67,6 +68,8 @@ TEST(SpatialGoals, OptionsFromParameters) {
   const auto l = SpatialGoalOptions::fromParameters(large);
   EXPECT_DOUBLE_EQ(l.sensor_range, 10.0);
   EXPECT_DOUBLE_EQ(l.cluster_radius, 2.0);
+  EXPECT_EQ(s.min_new_cells, 0);  // the redundancy filter: the large profile's
+  EXPECT_EQ(l.min_new_cells, 10);
 }
 
 TEST(SpatialGoals, CellGainOnAKnownBorder) {
@@ -450,6 +453,54 @@ TEST(SpatialGoals, ClusterRepresentativesAlgorithm3) {
     for (std::size_t b = a + 1; b < many.size(); ++b)
       EXPECT_GT((many[a] - many[b]).cast<double>().matrix().norm(), 1.5);
   EXPECT_TRUE(SpatialGoals::clusterRepresentatives(Layer::Zero(5, 5), 2.0, 1).empty());
+}
+
+TEST(SpatialGoals, AGoalThatSeesOnlyWhatABetterGoalSeesIsDropped) {
+  // A known corridor between two unknown ends (x < 5 and x > 55) on flat ground, range 1.5 m:
+  // from (9, 10) the west end shows a subset of what (8, 10) shows (nothing blocks, and every
+  // such cell is nearer to (8, 10)); (52, 10) sees the east end, which no other goal sees.
+  const GridGeometry g{0.1, Position2::Zero(), 61, 21};
+  const auto grid = makeGrid(g, [](int ix, int) { return ix < 5 || ix > 55 ? NAN : 0.0; });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1.5;
+  SpatialGoals goals(opt);
+  goals.identify(grid, knownCandidates(grid), kNoBounds);
+  const Layer& cell_gain = goals.cellGain();
+  const std::vector<CellIndex> in{CellIndex(8, 10), CellIndex(9, 10), CellIndex(52, 10)};
+  const auto kept = goals.dropRedundant(grid, cell_gain, in, 10);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_TRUE((kept[0] == in[0]).all());
+  EXPECT_TRUE((kept[1] == in[2]).all());
+  // 0 keeps every goal; a threshold no goal meets keeps the best one, so exploration goes on.
+  EXPECT_EQ(goals.dropRedundant(grid, cell_gain, in, 0).size(), 3u);
+  const auto best = goals.dropRedundant(grid, cell_gain, in, 1000000);
+  ASSERT_EQ(best.size(), 1u);
+  EXPECT_TRUE((best[0] == in[0]).all());
+  // In identify: the filter leaves a subset of Algorithm 3's representatives, the best first,
+  // and every dropped representative sees fewer than 10 cells that no kept goal sees.
+  opt.cluster_radius = 0.3;
+  SpatialGoals all(opt);
+  const auto every = all.identify(grid, knownCandidates(grid), kNoBounds);
+  opt.min_new_cells = 10;
+  SpatialGoals filtered(opt);
+  const auto fewer = filtered.identify(grid, knownCandidates(grid), kNoBounds);
+  ASSERT_FALSE(fewer.empty());
+  EXPECT_LT(fewer.size(), every.size());
+  EXPECT_TRUE((fewer.front() == every.front()).all());
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(g.width) * g.height, 0);
+  for (const auto& c : fewer)
+    filtered.forEachObservable(grid, filtered.cellGain(), c, [&](const CellIndex& v, float) {
+      seen[static_cast<std::size_t>(g.linear(v))] = 1;
+    });
+  for (const auto& c : every) {
+    if (std::any_of(fewer.begin(), fewer.end(), [&](const CellIndex& k) { return (k == c).all(); }))
+      continue;
+    int fresh = 0;
+    filtered.forEachObservable(grid, filtered.cellGain(), c, [&](const CellIndex& v, float) {
+      fresh += seen[static_cast<std::size_t>(g.linear(v))] ? 0 : 1;
+    });
+    EXPECT_LT(fresh, 10) << c.transpose();
+  }
 }
 
 TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {

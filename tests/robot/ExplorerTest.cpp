@@ -181,6 +181,46 @@ TEST(Explorer, AnOmnidirectionalRingDoesNotLookAroundAtSpatialGoals) {
   EXPECT_NE(cam_on.exploration_time, cam_off.exploration_time);
 }
 
+TEST(Explorer, GoalCommitmentKeepsThePursuedGoalWhenTheGoalSetChanges) {
+  // Flat 6 m × 6 m, a 10 m ring: the map is complete after the first look, so the user's goals
+  // are the only goals. The robot sets off from (1.05, 1.05) to A = (5.05, 5.05); then B =
+  // (0.55, 0.55) appears behind it. A fresh GTSP goes to B first (0.7 m + 6.4 m against
+  // 5.5 m + 6.4 m); with commitment the robot keeps A, and visits B after it.
+  const auto run = [](int commitment) {
+    WorldSpec s = test::exampleSpec(SensorType::Ring);
+    s.robot.sensor.range = 10.0;
+    s.has_start = true;
+    s.start = Pose2{Position2(1.05, 1.05), 0.0};
+    const auto w =
+        test::share(test::makeWorld(s, 60, 60, 0.1, [](const Position2&) { return 0.0; }));
+    Parameters p = test::worldParameters(*w);
+    p.set("goal_commitment", commitment);
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+    const auto cell = [&](double x, double y) { return e.grid().geometry().cellOf({x, y}); };
+    const CellIndex a = cell(5.05, 5.05), b = cell(0.55, 0.55);
+    e.addUserGoal({a});
+    while (!(e.currentGoal() && (*e.currentGoal() == a).all()) && e.now() < 60.0 && e.step()) {
+    }
+    EXPECT_TRUE(e.currentGoal() && (*e.currentGoal() == a).all()) << "never set off to A";
+    const Seconds t0 = e.now();
+    while (e.now() < t0 + 3.0 && e.step()) {
+    }
+    const int replans = e.result().replans;
+    e.addUserGoal({b});
+    while (e.now() < t0 + 6.0 && e.step()) {
+    }
+    EXPECT_GT(e.result().replans, replans) << "the new goal did not trigger a plan";
+    const std::optional<CellIndex> after = e.currentGoal();
+    const ExplorationResult r = e.run();
+    EXPECT_TRUE(r.finished) << r.reason;
+    if (!after) return std::string("none");
+    if ((*after == a).all()) return std::string("A");
+    return (*after == b).all() ? std::string("B") : std::string("another goal");
+  };
+  EXPECT_EQ(run(1), "A");
+  EXPECT_EQ(run(0), "B");
+}
+
 TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   // Every terrain stops both gaits: the robot can turn but never walk.
   WorldSpec s = test::exampleSpec();

@@ -33,8 +33,12 @@ struct SpatialGoalOptions {
   /// I_model is evaluated once per gain_stride × gain_stride block of cells, from the block's
   /// lower-left cell, and given to every candidate of the block (1 = every cell exactly).
   int gain_stride = 1;
+  /// A representative is kept only if at least this many of the counting cells it observes are
+  /// observed by no higher-gain kept goal (0 keeps every representative of Algorithm 3).
+  int min_new_cells = 0;
 
-  /// From sensor_range, cluster_radius, cluster_min_cells, camera_height and gain_stride.
+  /// From sensor_range, cluster_radius, cluster_min_cells, camera_height, gain_stride and
+  /// spatial_goal_min_new_cells.
   static SpatialGoalOptions fromParameters(const Parameters& p);
 };
 
@@ -138,6 +142,14 @@ class SpatialGoals {
   [[nodiscard]] static std::vector<CellIndex> clusterRepresentatives(const Layer& gain,
                                                                      double radius_cells,
                                                                      int min_cells);
+
+  /// The redundancy filter of identify: walks `goals` (highest gain first) and keeps a goal when
+  /// at least `min_new_cells` of the counting cells it observes (forEachObservable from its
+  /// sensing cell) are observed by no goal kept before it.
+  [[nodiscard]] std::vector<CellIndex> dropRedundant(const ElevationGrid& grid,
+                                                     const Layer& cell_gain,
+                                                     const std::vector<CellIndex>& goals,
+                                                     int min_new_cells);
 
  private:
   /// The radial viewshed's rays for one sensor radius, merged into a trie (rays share their first

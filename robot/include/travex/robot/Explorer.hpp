@@ -48,6 +48,11 @@ struct ExplorerOptions {
   int max_sites_per_goal = 24;          ///< sites kept per cost goal for the GTSP
   Seconds no_progress_timeout = 900.0;  ///< [s] no goal reached and nothing walked → give up
   bool look_around_at_spatial_goals = true;  ///< turn in place once at every reached spatial goal
+  /// After a goal-set change, keep the goal being pursued while the new set still holds it (a
+  /// spatial goal within c_radius of its site, a cost or user goal with the same id and site)
+  /// instead of sequencing afresh; the path to it is planned again on the new cost map.
+  bool goal_commitment = false;
+  Meters commitment_radius = 0.5;  ///< [m] c_radius: how far a kept spatial goal may move
   static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
 };
 
@@ -144,6 +149,9 @@ class Explorer {
   void updateSpatialGoals();
   void updateCostModels();
   void plan();
+  /// The goal of `goals` that continues `previous` (goal_commitment), or -1.
+  [[nodiscard]] int continuedGoal(const Goal& previous, const CellIndex& previous_site,
+                                  const std::vector<Goal>& goals, CellIndex& site) const;
   void checkGoalReached();
   bool checkTermination();
   void end(bool finished, const std::string& reason);
