@@ -68,7 +68,7 @@ TEST(SpatialGoals, OptionsFromParameters) {
   const auto l = SpatialGoalOptions::fromParameters(large);
   EXPECT_DOUBLE_EQ(l.sensor_range, 10.0);
   EXPECT_DOUBLE_EQ(l.cluster_radius, 2.0);
-  EXPECT_EQ(s.min_new_cells, 0);  // the redundancy filter: the large profile's
+  EXPECT_EQ(s.min_new_cells, 10);  // the redundancy filter, both profiles
   EXPECT_EQ(l.min_new_cells, 10);
 }
 
@@ -479,6 +479,7 @@ TEST(SpatialGoals, AGoalThatSeesOnlyWhatABetterGoalSeesIsDropped) {
   // In identify: the filter leaves a subset of Algorithm 3's representatives, the best first,
   // and every dropped representative sees fewer than 10 cells that no kept goal sees.
   opt.cluster_radius = 0.3;
+  opt.min_new_cells = 0;
   SpatialGoals all(opt);
   const auto every = all.identify(grid, knownCandidates(grid), kNoBounds);
   opt.min_new_cells = 10;

@@ -138,7 +138,10 @@ std::shared_ptr<const World> wallWithAGap(SensorType sensor) {
 
 TEST(Explorer, AReachedSpatialGoalIsNotPursuedAgainBeforeTheNextIdentification) {
   const auto w = wallWithAGap(SensorType::Ring);
-  const Parameters p = test::worldParameters(*w);
+  Parameters p = test::worldParameters(*w);
+  // Every Algorithm 3 representative stays a goal, so that goals are reached rather than seen on
+  // the way (the redundancy filter leaves few goals on this small world).
+  p.set("spatial_goal_min_new_cells", 0);
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
   const Seconds period = 1.0 / p.get("spatial_goal_rate");
   std::vector<std::pair<CellIndex, Seconds>> reached;
@@ -165,6 +168,7 @@ TEST(Explorer, AnOmnidirectionalRingDoesNotLookAroundAtSpatialGoals) {
     const auto w = wallWithAGap(sensor);
     Parameters p = test::worldParameters(*w);
     p.set("look_around_at_goals", look_around);
+    p.set("spatial_goal_min_new_cells", 0);  // goals are reached, not seen on the way
     p.set("sim_camera_stride", 4);  // a quarter of the camera's rays per axis: a faster test
     Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
     return e.run();

@@ -35,7 +35,7 @@ struct SpatialGoalOptions {
   int gain_stride = 1;
   /// A representative is kept only if at least this many of the counting cells it observes are
   /// observed by no higher-gain kept goal (0 keeps every representative of Algorithm 3).
-  int min_new_cells = 0;
+  int min_new_cells = 10;
 
   /// From sensor_range, cluster_radius, cluster_min_cells, camera_height, gain_stride and
   /// spatial_goal_min_new_cells.

@@ -51,7 +51,7 @@ struct ExplorerOptions {
   /// After a goal-set change, keep the goal being pursued while the new set still holds it (a
   /// spatial goal within c_radius of its site, a cost or user goal with the same id and site)
   /// instead of sequencing afresh; the path to it is planned again on the new cost map.
-  bool goal_commitment = false;
+  bool goal_commitment = true;
   Meters commitment_radius = 0.5;  ///< [m] c_radius: how far a kept spatial goal may move
   static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
 };

@@ -11,4 +11,4 @@ TRAVEX_PARAM(outlier_std, "", "-", 1.0, 1.0, 1.0, 0.0, 100.0, false, "statistica
 TRAVEX_CHOICE(color_mode, "first", "first|mean", "cell colour: first observed (the paper) or running mean")
 TRAVEX_PARAM(camera_height, "h_cam", "m", 0.30, 0.30, 0.30, 0.0, 100.0, false, "sensor height above the sensing cell for the visibility of Eq. 11")
 TRAVEX_PARAM(gain_stride, "", "cells", 1, 2, 1, 1, 16, true, "I_model (Eq. 11) is evaluated once per gain_stride x gain_stride block of cells")
-TRAVEX_PARAM(spatial_goal_min_new_cells, "", "cells", 0, 10, 0, 0, 1e7, true, "a spatial goal is kept only if it sees at least this many unknown cells that no higher-gain goal sees; 0 = keep every Algorithm 3 representative")
+TRAVEX_PARAM(spatial_goal_min_new_cells, "", "cells", 10, 10, 10, 0, 1e7, true, "a spatial goal is kept only if it sees at least this many unknown cells that no higher-gain goal sees; 0 = keep every Algorithm 3 representative")
