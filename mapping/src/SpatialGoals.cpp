@@ -767,7 +767,9 @@ std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const L
   // large scenario's 10 m ring that is everywhere within 10 m of the unknown. The GTSP then
   // toured every 2 m of the known area: on courtyard-large (seed 1, spatial-only) 26–44 goals at
   // a time, most of them seeing only cells that a better goal sees too, and the robot crept
-  // through the brown-green turf from one to the next for 600 s. A goal now has to add cells.
+  // through the brown-green turf from one to the next for 600 s. On courtyard-small the 0.5 m
+  // representatives overlapped too, and the GTSP walked to goals the next frames would clear.
+  // A goal now has to add cells.
   if (options_.min_new_cells > 0)
     goals_ = dropRedundant(grid, cell_gain_, goals_, options_.min_new_cells);
   return goals_;
