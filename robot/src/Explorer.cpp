@@ -338,11 +338,12 @@ void Explorer::plan() {
   const CellIndex previous_site = current_site_;
   current_.reset();
   if (options_.goal_commitment && previous) {
-    // Decision (docs/decisions/explorer.md, "Commitment"): the goal set changes at every
+    // Decision (docs/decisions/explorer.md, "Goal commitment"): the goal set changes at every
     // identification (0.33 Hz), its representatives move as the map grows, and a fresh GTSP
-    // over nearly equal tours flips its first goal: on courtyard-large the robot walked back and
-    // forth between the west and the east goals and reached one spatial goal in 1897 s. While
-    // the pursued goal is still in the set, the robot keeps it and only its path is replanned.
+    // over nearly equal tours flips its first goal: on courtyard-large spatial-only walked back
+    // and forth between the west and the east goals, 433 m in 1897 s (206 m in 1027 s with
+    // commitment). While the pursued goal is still in the set, the robot keeps it and only its
+    // path is replanned.
     CellIndex site;
     const int k = continuedGoal(*previous, previous_site, goals, site);
     if (k >= 0) {
@@ -352,10 +353,7 @@ void Explorer::plan() {
         current_site_ = site;
         failed_plans_ = 0;
         goalless_plan_ = false;
-        std::vector<Position2> points;
-        points.reserve(path.cells.size());
-        for (const auto& c : path.cells) points.push_back(geometry_.center(c));
-        controller_.follow(points);
+        followCells(path.cells);
         return;
       }
     }
@@ -438,9 +436,13 @@ void Explorer::plan() {
     controller_.stop();
     return;
   }
+  followCells(path.cells);
+}
+
+void Explorer::followCells(const std::vector<CellIndex>& cells) {
   std::vector<Position2> points;
-  points.reserve(path.cells.size());
-  for (const auto& c : path.cells) points.push_back(geometry_.center(c));
+  points.reserve(cells.size());
+  for (const auto& c : cells) points.push_back(geometry_.center(c));
   controller_.follow(points);
 }
 

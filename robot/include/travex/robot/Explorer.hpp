@@ -149,6 +149,8 @@ class Explorer {
   void updateSpatialGoals();
   void updateCostModels();
   void plan();
+  /// Sends the controller along `cells` (their centres).
+  void followCells(const std::vector<CellIndex>& cells);
   /// The goal of `goals` that continues `previous` (goal_commitment), or -1.
   [[nodiscard]] int continuedGoal(const Goal& previous, const CellIndex& previous_site,
                                   const std::vector<Goal>& goals, CellIndex& site) const;
