@@ -74,7 +74,8 @@ class SpatialGoals {
   ///        module computes them), 0 or NaN elsewhere; same size as the grid
   /// @param bounds_xyxy  exploration bounds [m]: unknown cells whose centre lies outside never
   /// count
-  /// @return the goal cells Γ_P, highest gain first.
+  /// @return the goal cells Γ_P, highest gain first: Algorithm 3's representatives after the
+  ///         redundancy filter (dropRedundant with options().min_new_cells; 0 skips it).
   /// @throws InvalidInput when candidates' size differs from the grid; InvalidConfig for bounds
   ///         with xmin > xmax or ymin > ymax.
   std::vector<CellIndex> identify(const ElevationGrid& grid, const Layer& candidates,
