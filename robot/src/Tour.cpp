@@ -2,12 +2,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/learning/CostMeasurement.hpp"
 #include "travex/planning/CostMap.hpp"
 #include "travex/planning/Footprint.hpp"
 #include "travex/planning/GridPlanner.hpp"
@@ -21,7 +23,9 @@ Navigator parseNavigator(const std::string& name) {
   if (name == "learned") return Navigator::Learned;
   if (name == "baseline") return Navigator::Baseline;
   if (name == "gait-selection") return Navigator::GaitSelection;
-  throw InvalidConfig("--navigator: '" + name + "' is not one of learned|baseline|gait-selection");
+  if (name == "oracle") return Navigator::Oracle;
+  throw InvalidConfig("--navigator: '" + name +
+                      "' is not one of learned|baseline|gait-selection|oracle");
 }
 
 const char* navigatorName(Navigator n) {
@@ -32,6 +36,8 @@ const char* navigatorName(Navigator n) {
       return "baseline";
     case Navigator::GaitSelection:
       return "gait-selection";
+    case Navigator::Oracle:
+      return "oracle";
   }
   return "?";
 }
@@ -115,6 +121,33 @@ NavigationModel NavigationModel::load(const std::filesystem::path& dir) {
   return m;
 }
 
+NavigationModel trueNavigationModel(const World& world, const Parameters& params) {
+  const double v_max = params.get("v_max");
+  const double c_high = params.get("cost_high");
+  const auto c_max = static_cast<float>(params.get("cost_max"));
+  NavigationModel m;
+  m.geometry = world.geometry();
+  m.passability = world.passability();
+  const GridGeometry& g = m.geometry;
+  for (std::size_t gi = 0; gi < world.gaits().size(); ++gi) {
+    m.gaits.push_back(world.gaits()[gi].name);
+    Layer cost(g.width, g.height);
+    for (int iy = 0; iy < g.height; ++iy)
+      for (int ix = 0; ix < g.width; ++ix) {
+        const double v = world.speed(static_cast<GaitId>(gi), ix, iy);
+        // Eq. 20 of the relative cost v_max / v, then Algorithm 10's cap. A terrain the gait
+        // cannot walk (a wall, a box) has no cost: it is an obstacle of the geometry, and a
+        // cost there would push every path away from walls through the c_loss transform.
+        cost(ix, iy) = v > 0.0 ? std::min(static_cast<float>(learning::CostMeasurement::transform(
+                                              v_max / v, c_high)),
+                                          c_max)
+                               : kUnknown;
+      }
+    m.gait_costs.push_back(std::move(cost));
+  }
+  return m;
+}
+
 TourOptions TourOptions::fromParameters(const Parameters& p) {
   TourOptions o;
   o.segment_timeout = p.get("tour_segment_timeout");
@@ -123,7 +156,9 @@ TourOptions TourOptions::fromParameters(const Parameters& p) {
 
 TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navigator navigator,
                      const NavigationModel* model, const Parameters& params, std::uint64_t seed) {
-  if (navigator != Navigator::Baseline && model == nullptr)
+  if (navigator == Navigator::Oracle && model != nullptr)
+    throw InvalidConfig("--navigator oracle plans on the world's true costs and takes no --model");
+  if (navigator != Navigator::Baseline && navigator != Navigator::Oracle && model == nullptr)
     throw InvalidConfig(std::string("--navigator ") + navigatorName(navigator) + " needs --model");
   if (model && model->gaits.size() != world->gaits().size())
     throw InvalidInput("--model: the model has " + std::to_string(model->gaits.size()) +
@@ -137,6 +172,10 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
     throw InvalidInput("tour '" + tour.name + "' has fewer than 2 points");
   const TourOptions options = TourOptions::fromParameters(params);
   const auto cm_options = planning::CostMapOptions::fromParameters(params);
+  // The per-gait costs the navigator plans and picks gaits with: the model's, or the truth's.
+  std::optional<NavigationModel> truth;
+  if (navigator == Navigator::Oracle) truth = trueNavigationModel(*world, params);
+  const NavigationModel* costs = truth ? &*truth : model;
 
   // The map the navigator plans on: the model's, or the world's true geometry.
   GridGeometry g;
@@ -160,8 +199,8 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
   std::vector<CellIndex> waypoint_cells;
   for (const auto& q : tour.points) waypoint_cells.push_back(g.cellOf(q));
   const auto makeCostMap = [&](const Layer& v) {
-    return navigator == Navigator::Learned
-               ? planning::CostMap::fromGaitCosts(model->gait_costs, v, g, cm_options)
+    return navigator == Navigator::Learned || navigator == Navigator::Oracle
+               ? planning::CostMap::fromGaitCosts(costs->gait_costs, v, g, cm_options)
                : planning::CostMap::flat(v, g, cm_options);
   };
   planning::CostMap cost_map = makeCostMap(valid);
@@ -174,7 +213,7 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
   if (navigator == Navigator::Baseline)
     controller.useReactiveGaits();
   else
-    controller.useCostModel(model->gait_costs, g);
+    controller.useCostModel(costs->gait_costs, g);
 
   TourResult r;
   Ticker trajectory_tick(2.0);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "TestWorlds.hpp"
@@ -76,6 +77,56 @@ TEST(Tour, AWaypointWhoseFootprintTheMapMissedIsStillReached) {
   ASSERT_EQ(planning::validRobotPositions(model.passability, g, 0.25)(wp.x(), wp.y()), 0.0f);
   const TourResult r = driveTour(w, tour, Navigator::Learned, &model, p, 1);
   EXPECT_TRUE(r.reached) << r.reason;
+}
+
+TEST(Tour, TheTrueModelCostsEachTerrainByItsSpeedThroughEq20) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const NavigationModel m = trueNavigationModel(*w, p);
+  ASSERT_EQ(m.gaits.size(), 2u);
+  EXPECT_EQ(m.gaits[0], "fast");
+  const GridGeometry& g = m.geometry;
+  // Eq. 20 with c_high = 20 of v_max / v: fast on pavement 1, tall 4 (0.0125 of 0.05 m/s); on
+  // turf fast 1/0.03, tall 1/(0.25·0.8) = 5.
+  const auto eq20 = [](double relative) { return 20.0 * std::tanh(relative / 20.0); };
+  int pavement = 0, turf = 0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const int id = w->terrainIds()(ix, iy);
+      const double fast = m.gait_costs[0](ix, iy), tall = m.gait_costs[1](ix, iy);
+      if (id == 0) {
+        ++pavement;
+        EXPECT_NEAR(fast, eq20(1.0), 1e-5);
+        EXPECT_NEAR(tall, eq20(4.0), 1e-5);
+      } else if (id == 1) {
+        ++turf;
+        EXPECT_NEAR(fast, eq20(1.0 / 0.03), 1e-4);
+        EXPECT_NEAR(tall, eq20(5.0), 1e-5);
+      }
+    }
+  EXPECT_GT(pavement, 0);
+  EXPECT_GT(turf, 0);
+}
+
+TEST(Tour, TheOracleUsesTheTallGaitOnTurfAndBeatsTheBaseline) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const Tour& tour = w->tours().front();
+  const TourResult base = driveTour(w, tour, Navigator::Baseline, nullptr, p, 3);
+  const TourResult oracle = driveTour(w, tour, Navigator::Oracle, nullptr, p, 3);
+  ASSERT_TRUE(oracle.reached) << oracle.reason;
+  EXPECT_LT(oracle.total, base.total);
+  // Segment 1 ends on turf: the oracle walks it with the tall gait and is never stuck.
+  EXPECT_EQ(oracle.stuck_events, 0);
+  bool tall = false;
+  for (const auto& [q, gait] : oracle.trajectory) tall = tall || gait == 1;
+  EXPECT_TRUE(tall);
+  const NavigationModel model = exactModel(*w);
+  EXPECT_THROW((void)driveTour(w, tour, Navigator::Oracle, &model, p, 3), InvalidConfig);
+  EXPECT_EQ(parseNavigator("oracle"), Navigator::Oracle);
+  EXPECT_STREQ(navigatorName(Navigator::Oracle), "oracle");
 }
 
 TEST(Tour, ModelNavigatorsNeedAModel) {

@@ -82,10 +82,19 @@ TEST_F(ExploreCommand, SameSeedGivesIdenticalSummariesAndTheModelDrivesTours) {
                  (dir_ / "baseline").string() + "'",
              dir_ / "baseline-log"),
       0);
+  // The oracle, like the baseline, needs no model: it plans on the world's true costs.
+  ASSERT_EQ(travex("tour --world '" + kTiny.string() + "' --tour tour1 --navigator oracle --out '" +
+                       (dir_ / "oracle").string() + "'",
+                   dir_ / "oracle-log"),
+            0);
   const json l = readJson(dir_ / "learned" / "summary.json");
   const json base = readJson(dir_ / "baseline" / "summary.json");
+  const json oracle = readJson(dir_ / "oracle" / "summary.json");
   ASSERT_TRUE(l["reached"].get<bool>());
   ASSERT_TRUE(base["reached"].get<bool>());
+  ASSERT_TRUE(oracle["reached"].get<bool>());
+  EXPECT_EQ(oracle["navigator"], "oracle");
+  EXPECT_LT(oracle["total_s"].get<double>(), base["total_s"].get<double>());
   EXPECT_EQ(l["segments_s"].size(), 2u);
   // Segment 1 ends on turf: the learned model changes to the tall gait where the turf begins,
   // the baseline only after its fast gait has been stuck for a cost window (Section 5).
@@ -113,6 +122,13 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
                    dir_ / "l3", &err),
             2);
   EXPECT_NE(err.find("--model"), std::string::npos) << err;
+  EXPECT_EQ(travex("tour --world '" + kTiny.string() +
+                       "' --tour tour1 --navigator oracle --model /no/such/model --out '" +
+                       (dir_ / "v").string() + "'",
+                   dir_ / "l5", &err),
+            2);
+  EXPECT_NE(err.find("--model"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_EQ(travex("tour --world '" + kTiny.string() + "' --tour nope --out '" +
                        (dir_ / "w").string() + "'",
                    dir_ / "l4", &err),

@@ -152,8 +152,8 @@ class ExperimentCommand : public Command {
   std::string name() const override { return "experiment"; }
   std::string description() const override {
     return "The paper's evaluation (Table 5): N explorations per method, then every tour with "
-           "every "
-           "navigator; report.md/report.json with mean ± std and Mann-Whitney U tests";
+           "every navigator (and the model-free baseline and oracle once per seed); "
+           "report.md/report.json with mean ± std and Mann-Whitney U tests";
   }
   void configure(CLI::App& app) override {
     app.add_option("--world", world_, "world folder (world-format.md)")->required();
@@ -207,6 +207,14 @@ class ExperimentCommand : public Command {
                   "--seed", std::to_string(s), "--out", b.dir.string()};
         b.args.insert(b.args.end(), pass.begin(), pass.end());
         jobs.push_back(b);
+        // The oracle (the world's true costs) is model-free too: the bound every learned model
+        // is measured against.
+        Job o = b;
+        o.dir = out / "runs" / ("oracle-" + std::to_string(s)) / ("tour-" + t);
+        o.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "oracle",
+                  "--seed", std::to_string(s), "--out", o.dir.string()};
+        o.args.insert(o.args.end(), pass.begin(), pass.end());
+        jobs.push_back(o);
         for (const auto& m : methods)
           for (const std::string nav : {"learned", "gait-selection"}) {
             Job j;
@@ -290,6 +298,9 @@ class ExperimentCommand : public Command {
       };
       collect("baseline", [&](std::uint64_t s) {
         return out / "runs" / ("baseline-" + std::to_string(s)) / ("tour-" + t);
+      });
+      collect("oracle", [&](std::uint64_t s) {
+        return out / "runs" / ("oracle-" + std::to_string(s)) / ("tour-" + t);
       });
       for (const auto& m : methods)
         for (const std::string nav : {"learned", "gait-selection"})
@@ -378,10 +389,14 @@ class ExperimentCommand : public Command {
         o << " " << pm(v["total_s"]) << " | " << v["unreached"] << " |\n";
       }
       const double base = tj["baseline"]["total_s"].value("mean", 0.0);
+      const double oracle =
+          tj.contains("oracle") ? tj["oracle"]["total_s"].value("mean", 0.0) : 0.0;
       for (const auto& m : methods) {
         const double l = tj[m + "/learned"]["total_s"].value("mean", 0.0);
         if (base > 0 && l > 0)
           o << "\n" << m << "/learned ÷ baseline = " << std::setprecision(3) << l / base << "\n";
+        if (oracle > 0 && l > 0)
+          o << "\n" << m << "/learned ÷ oracle = " << std::setprecision(3) << l / oracle << "\n";
       }
     }
     o << "\n## Mann–Whitney U tests\n\n| comparison | U | p (two-sided) | p (first smaller) "

@@ -20,16 +20,16 @@ class TourCommand : public Command {
  public:
   std::string name() const override { return "tour"; }
   std::string description() const override {
-    return "Drive a benchmark tour of a world with the learned, baseline or gait-selection "
-           "navigator";
+    return "Drive a benchmark tour of a world with the learned, baseline, gait-selection or "
+           "oracle navigator";
   }
   void configure(CLI::App& app) override {
     app.add_option("--world", world_, "world folder (world-format.md)")->required();
     app.add_option("--tour", tour_, "tour name in world.yaml")->required();
     app.add_option("--model", model_, "model/ folder of a travex explore run");
-    app.add_option(
-        "--navigator", navigator_,
-        "learned|baseline|gait-selection (default: learned with --model, else baseline)");
+    app.add_option("--navigator", navigator_,
+                   "learned|baseline|gait-selection|oracle (default: learned with --model, else "
+                   "baseline; oracle plans on the world's true costs, without --model)");
     opts_.add(app, "");
   }
   int run() override {
@@ -38,9 +38,12 @@ class TourCommand : public Command {
         navigator_.empty() ? (model_.empty() ? "baseline" : "learned") : navigator_);
     auto [world, params] = loadWorldWithParameters(world_, opts_);
     const robot::Tour& tour = world->tour(tour_);
+    if (nav == robot::Navigator::Oracle && !model_.empty())
+      throw InvalidConfig("--model: the oracle navigator plans on the world's true costs");
     std::optional<robot::NavigationModel> model;
     if (!model_.empty()) model = robot::NavigationModel::load(model_);
-    if (nav != robot::Navigator::Baseline && !model)
+    const bool model_free = nav == robot::Navigator::Baseline || nav == robot::Navigator::Oracle;
+    if (!model_free && !model)
       throw InvalidConfig(std::string("--navigator ") + robot::navigatorName(nav) +
                           " needs --model");
     const fs::path out = opts_.outDir();

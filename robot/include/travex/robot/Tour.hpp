@@ -1,7 +1,8 @@
 #pragma once
 // Benchmark tours (paper Section 5, Table 5): the robot visits a world's waypoints in order with a
 // navigator — the learned model (costs and gaits, Algorithm 4), the flat-cost baseline (Eq. 5,
-// reactive gaits) or gait selection (the baseline's route, the model's gaits).
+// reactive gaits), gait selection (the baseline's route, the model's gaits) or the oracle (the
+// world's true map and costs: what a perfect model would drive, a lower bound for the others).
 
 #include <cstdint>
 #include <filesystem>
@@ -20,6 +21,7 @@ enum class Navigator {
   Learned,        ///< plans with the learned costs, gait by Algorithm 4
   Baseline,       ///< flat cost (Eq. 5), reactive gaits
   GaitSelection,  ///< the baseline's flat-cost route, gaits from the learned model
+  Oracle,         ///< the world's true geometry and per-gait costs, gait by Algorithm 4
 };
 /// @throws InvalidConfig for an unknown name.
 [[nodiscard]] Navigator parseNavigator(const std::string& name);
@@ -39,6 +41,12 @@ struct NavigationModel {
   /// @throws InvalidInput when DIR lacks a readable model.
   static NavigationModel load(const std::filesystem::path& dir);
 };
+
+/// The model a perfect learner would hold (Navigator::Oracle): the world's grid and geometric
+/// passability, and per gait and cell the cost a measurement there would give on average, Eq. 20
+/// of the relative cost v_max / v (v: the gait's speed on the cell's terrain, without the speed
+/// noise), capped at cost_max (Algorithm 10); NaN where the gait cannot walk (obstacles).
+[[nodiscard]] NavigationModel trueNavigationModel(const World& world, const Parameters& params);
 
 struct TourResult {
   std::vector<Seconds> segments;  ///< [s] per reached segment
@@ -60,7 +68,8 @@ struct TourOptions {
 
 /// Drives `tour` on `world` with `navigator`. Without a model, plans on the world's true
 /// geometric passability (a perfect spatial map with no cost knowledge). Deterministic for a seed.
-/// @throws InvalidConfig when learned/gait-selection is asked for without a model.
+/// @throws InvalidConfig when learned/gait-selection is asked for without a model, or the oracle
+///         with one (it plans on trueNavigationModel()).
 [[nodiscard]] TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour,
                                    Navigator navigator, const NavigationModel* model,
                                    const Parameters& params, std::uint64_t seed);

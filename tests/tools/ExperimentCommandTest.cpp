@@ -1,0 +1,103 @@
+// travex experiment on the tiny world: report.json and report.md as cli.md gives them, the
+// model-free baseline and oracle once per seed, and exit 2 with one line on bad input.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tools/RunTravex.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+using travex::test::RunResult;
+using travex::test::runTravex;
+using travex::test::slurp;
+
+const fs::path kTiny = fs::path(TRAVEX_SOURCE_DIR) / "datasets" / "worlds" / "tiny";
+
+class ExperimentCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kTiny / "world.yaml")) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  }
+  travex::test::TempDir tmp_{"travex-experiment"};
+  const fs::path dir_ = tmp_.path();
+};
+
+void expectStats(const json& s, std::size_t n, const std::string& what) {
+  ASSERT_TRUE(s.is_object()) << what;
+  ASSERT_TRUE(s.contains("mean") && s.contains("std") && s.contains("values")) << what;
+  const auto v = s["values"].get<std::vector<double>>();
+  EXPECT_EQ(v.size(), n) << what;
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  if (!v.empty()) EXPECT_NEAR(s["mean"].get<double>(), sum / v.size(), 1e-9) << what;
+}
+
+}  // namespace
+
+TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
+  const fs::path out = dir_ / "exp";
+  const RunResult r =
+      runTravex({"experiment", "--world", kTiny.string(), "--runs", "2", "--methods",
+                 "proposed,greedy", "--jobs", "2", "--seed", "1", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(out / "report.json");
+  const json rep = json::parse(in);
+  EXPECT_EQ(rep["world"], "tiny");
+  EXPECT_EQ(rep["runs"], 2);
+  EXPECT_EQ(rep["seeds"], json::array({1, 2}));
+  EXPECT_TRUE(rep["parameters"].is_object() && !rep["parameters"].empty());
+  for (const char* m : {"proposed", "greedy"}) {
+    expectStats(rep["exploration_time_s"][m], 2, m);
+    EXPECT_EQ(rep["explorations_finished"][m], 2) << m;
+  }
+  const json& t = rep["tours"]["tour1"];
+  for (const char* k : {"baseline", "oracle", "proposed/learned", "proposed/gait-selection",
+                        "greedy/learned", "greedy/gait-selection"}) {
+    ASSERT_TRUE(t.contains(k)) << k;
+    expectStats(t[k]["total_s"], 2, k);
+    EXPECT_EQ(t[k]["segments_s"].size(), 2u) << k;  // tiny's tour1 has three waypoints
+    EXPECT_EQ(t[k]["unreached"], 0) << k;
+  }
+  // The oracle plans on the true costs: faster than the flat-cost baseline, and the learned
+  // models of tiny's turf come close to it.
+  const double oracle = t["oracle"]["total_s"]["mean"].get<double>();
+  EXPECT_LT(oracle, t["baseline"]["total_s"]["mean"].get<double>());
+  EXPECT_LT(t["proposed/learned"]["total_s"]["mean"].get<double>(), 1.2 * oracle);
+  for (const char* k :
+       {"exploration_time_s proposed vs greedy", "tour1 total_s proposed/learned vs baseline"}) {
+    ASSERT_TRUE(rep["mann_whitney"].contains(k)) << k;
+    const json& mw = rep["mann_whitney"][k];
+    for (const char* f : {"U", "p_two_sided", "p_less"}) EXPECT_TRUE(mw[f].is_number()) << k;
+    EXPECT_GE(mw["p_two_sided"].get<double>(), 0.0);
+    EXPECT_LE(mw["p_two_sided"].get<double>(), 1.0);
+  }
+  const std::string md = slurp(out / "report.md");
+  EXPECT_NE(md.find("proposed/learned ÷ baseline"), std::string::npos);
+  EXPECT_NE(md.find("proposed/learned ÷ oracle"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "runs" / "oracle-1" / "tour-tour1" / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "runs" / "proposed-2" / "explore" / "model" / "navigation.yaml"));
+}
+
+TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {
+  const RunResult a = runTravex(
+      {"experiment", "--world", (dir_ / "none").string(), "--out", (dir_ / "a").string()});
+  EXPECT_EQ(a.code, 2);
+  EXPECT_NE(a.err.find("none"), std::string::npos) << a.err;
+  EXPECT_EQ(travex::test::lineCount(a.err), 1u) << a.err;
+  const RunResult b = runTravex({"experiment", "--world", kTiny.string(), "--methods", "sideways",
+                                 "--out", (dir_ / "b").string()});
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.err.find("--methods"), std::string::npos) << b.err;
+  EXPECT_EQ(travex::test::lineCount(b.err), 1u) << b.err;
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "report.json"));
+}
