@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -9,6 +11,22 @@ namespace travex::robot::figures {
 
 namespace {
 const cv::Vec3b kGray(128, 128, 128);
+
+/// A tick step of 1, 2 or 5 × 10^k giving about `n` ticks over `span`.
+double niceStep(double span, int n) {
+  const double raw = span / std::max(n, 1);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (raw <= m * mag) return m * mag;
+  return 10.0 * mag;
+}
+
+std::string tickLabel(double v, double step) {
+  char buf[32];
+  const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step)));
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
 }  // namespace
 
 cv::Vec3b gaitColor(GaitId g) {
@@ -98,6 +116,83 @@ std::vector<Swatch> gaitSwatches(const std::vector<std::string>& gait_names) {
 
 void writePng(const std::filesystem::path& file, const cv::Mat& image) {
   mapping::writePng(image, file);
+}
+
+cv::Mat stripChart(const std::vector<Series>& series, const std::string& unit,
+                   const StripChartLayout& layout) {
+  constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+  constexpr double kScale = 0.45;
+  const cv::Scalar ink(40, 40, 40), dot(180, 110, 30), bar(200, 200, 200), mean_ink(40, 40, 220);
+  int base = 0, label_w = 0;
+  for (const auto& s : series)
+    label_w = std::max(label_w, cv::getTextSize(s.label, kFont, kScale, 1, &base).width);
+  const int rows = static_cast<int>(series.size());
+  const int height = 2 * layout.margin + rows * layout.row_height + layout.axis_height;
+  cv::Mat img(height, layout.width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int x0 = layout.margin + label_w + 12, x1 = layout.width - layout.margin - 10;
+  if (x1 <= x0 + 10) return img;  // labels wider than the image: nothing to plot
+
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& s : series)
+    for (double v : s.values)
+      if (std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+  if (!std::isfinite(lo)) {
+    lo = 0.0;
+    hi = 1.0;
+  } else if (hi - lo <= 0.0) {
+    lo -= 1.0;
+    hi += 1.0;
+  } else {
+    const double pad = 0.05 * (hi - lo);
+    lo -= pad;
+    hi += pad;
+  }
+  const auto xOf = [&](double v) {
+    return x0 + static_cast<int>(std::lround((v - lo) / (hi - lo) * (x1 - x0)));
+  };
+
+  const int plot_bottom = layout.margin + rows * layout.row_height;
+  for (int r = 0; r < rows; ++r) {
+    const auto& s = series[static_cast<std::size_t>(r)];
+    const int yc = layout.margin + r * layout.row_height + layout.row_height / 2;
+    cv::putText(img, s.label, {layout.margin, yc + 5}, kFont, kScale, ink, 1, cv::LINE_AA);
+    cv::line(img, {x0, yc}, {x1, yc}, cv::Scalar(235, 235, 235), 1);
+    std::vector<double> v;
+    for (double x : s.values)
+      if (std::isfinite(x)) v.push_back(x);
+    if (v.empty()) {
+      cv::putText(img, "no data", {x0 + 4, yc + 5}, kFont, kScale, cv::Scalar(150, 150, 150), 1,
+                  cv::LINE_AA);
+      continue;
+    }
+    double mean = 0.0;
+    for (double x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    double var = 0.0;
+    for (double x : v) var += (x - mean) * (x - mean);
+    const double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;
+    cv::rectangle(img, {xOf(mean - sd), yc - 4}, {xOf(mean + sd), yc + 4}, bar, cv::FILLED);
+    for (std::size_t k = 0; k < v.size(); ++k)
+      cv::circle(img, {xOf(v[k]), yc + (k % 2 ? 5 : -5)}, 3, dot, cv::FILLED, cv::LINE_AA);
+    cv::line(img, {xOf(mean), yc - 10}, {xOf(mean), yc + 10}, mean_ink, 2);
+  }
+
+  // Axis with ticks and the unit.
+  cv::line(img, {x0, plot_bottom}, {x1, plot_bottom}, ink, 1);
+  const double step = niceStep(hi - lo, 6);
+  for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * step; t += step) {
+    const int x = xOf(t);
+    cv::line(img, {x, plot_bottom}, {x, plot_bottom + 5}, ink, 1);
+    const std::string label = tickLabel(t, step);
+    const int w = cv::getTextSize(label, kFont, kScale, 1, &base).width;
+    cv::putText(img, label, {x - w / 2, plot_bottom + 20}, kFont, kScale, ink, 1, cv::LINE_AA);
+  }
+  const std::string key = unit + "   (dots: runs, gray: mean +- std, red: mean)";
+  cv::putText(img, key, {x0, plot_bottom + 40}, kFont, kScale, ink, 1, cv::LINE_AA);
+  return img;
 }
 
 }  // namespace travex::robot::figures

@@ -1,9 +1,11 @@
 // The exploration figures: gait colours, labels, layer colour maps through mapping's Render,
-// overlays, paths drawn at the right pixels, and atomic PNG writing.
+// overlays, paths drawn at the right pixels, strip charts of run times, and atomic PNG writing.
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
+#include <vector>
 
 #include "../tools/RunTravex.hpp"
 #include "travex/core/Error.hpp"
@@ -104,6 +106,49 @@ TEST(Figures, PngsAreWrittenWholeOrNotAtAll) {
   EXPECT_THROW(figures::writePng(file / "b.png", img), std::exception);
   EXPECT_TRUE(std::filesystem::is_regular_file(file));
   EXPECT_EQ(cv::norm(cv::imread(file.string(), cv::IMREAD_COLOR), img, cv::NORM_INF), 0.0);
+}
+
+/// Columns of row band [y0, y1) holding the strip chart's dot colour.
+std::vector<int> dotColumns(const cv::Mat& img, int y0, int y1) {
+  std::vector<int> xs;
+  for (int x = 0; x < img.cols; ++x)
+    for (int y = y0; y < y1; ++y)
+      if (img.at<cv::Vec3b>(y, x) == cv::Vec3b(180, 110, 30)) {
+        xs.push_back(x);
+        break;
+      }
+  return xs;
+}
+
+TEST(Figures, StripChartPlacesEachRunOnOneSharedAxis) {
+  const figures::StripChartLayout L;
+  const cv::Mat img = figures::stripChart(
+      {{"low", {100.0, 110.0}}, {"high", {200.0, NAN}}, {"none", {}}}, "time [s]", L);
+  ASSERT_EQ(img.cols, L.width);
+  ASSERT_EQ(img.rows, 2 * L.margin + 3 * L.row_height + L.axis_height);
+  const auto band = [&](int r) {
+    return dotColumns(img, L.margin + r * L.row_height, L.margin + (r + 1) * L.row_height);
+  };
+  const std::vector<int> low = band(0), high = band(1), none = band(2);
+  ASSERT_FALSE(low.empty());
+  ASSERT_FALSE(high.empty());
+  EXPECT_TRUE(none.empty());  // "no data", no dots
+  // One axis for all rows: 100 s lies left of 110 s, which lies left of 200 s. The span
+  // 100–200 s padded by 5 % on each side fills the plot, so 110 s sits about a twelfth of the
+  // way from 100 s to 200 s.
+  const int x100 = low.front(), x200 = high.back();
+  EXPECT_LT(low.back(), high.front());
+  const double frac_110 = (low.back() - x100) / static_cast<double>(x200 - x100);
+  EXPECT_NEAR(frac_110, 0.1, 0.05);
+}
+
+TEST(Figures, StripChartOfEqualOrMissingValuesStillDraws) {
+  const cv::Mat same = figures::stripChart({{"a", {5.0, 5.0, 5.0}}}, "s");
+  EXPECT_FALSE(dotColumns(same, 0, same.rows).empty());
+  const cv::Mat empty = figures::stripChart({{"a", {}}, {"b", {NAN}}}, "s");
+  EXPECT_TRUE(dotColumns(empty, 0, empty.rows).empty());
+  EXPECT_EQ(figures::stripChart({}, "s").rows,
+            2 * figures::StripChartLayout{}.margin + figures::StripChartLayout{}.axis_height);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@
 #include "travex/core/Error.hpp"
 #include "travex/core/Progress.hpp"
 #include "travex/core/Statistics.hpp"
+#include "travex/robot/Figures.hpp"
 
 extern char** environ;
 
@@ -332,6 +333,8 @@ class ExperimentCommand : public Command {
 
     writeJsonFile(out / "report.json", report);
     writeTextAtomically(out / "report.md", markdown(report, methods, tours));
+    writeFigures(out / "figures", fs::path(world_).filename().string(), methods, tours, expl_values,
+                 totals);
     std::cout << "experiment: " << jobs.size() << " runs; report in "
               << (out / "report.md").string() << "\n";
     int failed = 0;
@@ -342,6 +345,41 @@ class ExperimentCommand : public Command {
   }
 
  private:
+  /// The report's distributions as strip charts: figures/exploration_time.png (per method) and
+  /// figures/TOUR_total.png (per navigator, the model-free ones first).
+  static void writeFigures(
+      const fs::path& dir, const std::string& world, const std::vector<std::string>& methods,
+      const std::vector<std::string>& tours,
+      const std::map<std::string, std::vector<double>>& expl_values,
+      const std::map<std::string, std::map<std::string, std::vector<double>>>& totals) {
+    namespace fig = robot::figures;
+    std::vector<fig::Series> e;
+    for (const auto& m : methods) {
+      const auto it = expl_values.find(m);
+      e.push_back({m, it == expl_values.end() ? std::vector<double>{} : it->second});
+    }
+    fig::writePng(dir / "exploration_time.png",
+                  fig::annotate(fig::stripChart(e, "exploration time [s], simulated"),
+                                {"Exploration time per method, " + world, {}, {}}));
+    for (const auto& t : tours) {
+      const auto tt = totals.find(t);
+      if (tt == totals.end()) continue;
+      std::vector<fig::Series> rows;
+      const auto add = [&](const std::string& key, const std::string& label) {
+        const auto it = tt->second.find(key);
+        if (it != tt->second.end()) rows.push_back({label, it->second});
+      };
+      add("baseline", "baseline");
+      add("oracle", "oracle (true costs)");
+      for (const auto& m : methods)
+        for (const std::string nav : {"learned", "gait-selection"})
+          add(m + "/" + nav, m + " / " + nav);
+      fig::writePng(dir / (t + "_total.png"),
+                    fig::annotate(fig::stripChart(rows, "time to drive " + t + " [s], simulated"),
+                                  {"Tour " + t + " per navigator and model, " + world, {}, {}}));
+    }
+  }
+
   static std::vector<std::string> split(const std::string& s) {
     std::vector<std::string> v;
     std::stringstream ss(s);
@@ -404,7 +442,9 @@ class ExperimentCommand : public Command {
     for (const auto& [k, v] : r["mann_whitney"].items())
       o << "| " << k << " | " << v["U"] << " | " << std::setprecision(4)
         << v["p_two_sided"].get<double>() << " | " << v["p_less"].get<double>() << " |\n";
-    o << "\nPer-run outputs (maps, models, figures, logs) are under `runs/`.\n";
+    o << "\nStrip charts of these times: `figures/exploration_time.png` and "
+         "`figures/TOUR_total.png`. "
+         "Per-run outputs (maps, models, figures, logs) are under `runs/`.\n";
     return o.str();
   }
 

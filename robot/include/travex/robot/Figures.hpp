@@ -53,6 +53,30 @@ using mapping::unknownSwatch;
 /// One swatch per gait (gaitColor(), in gait order) named by `gait_names`.
 [[nodiscard]] std::vector<Swatch> gaitSwatches(const std::vector<std::string>& gait_names);
 
+/// One row of a strip chart: a label and its values (non-finite values are left out).
+struct Series {
+  std::string label;
+  std::vector<double> values;
+};
+
+/// Geometry of stripChart() images, for callers and tests.
+struct StripChartLayout {
+  int width = 900;       ///< [px] whole image
+  int row_height = 30;   ///< [px] per series
+  int axis_height = 46;  ///< [px] axis, ticks and unit below the rows
+  int margin = 10;       ///< [px] around the plot
+};
+
+/// A horizontal strip chart of distributions (the experiment's times per method or navigator):
+/// one row per series, its label on the left, every value as a dot, mean ± std as a gray bar and
+/// the mean as a red tick, on one axis of "nice" ticks labelled with `unit`. Deterministic: the
+/// dots of a row alternate above and below its centre line instead of being jittered randomly.
+/// A row without finite values says "no data". The value range is the finite values' span,
+/// padded by 5 % (±1 when they are all equal). Image height: 2·margin + rows·row_height +
+/// axis_height.
+[[nodiscard]] cv::Mat stripChart(const std::vector<Series>& series, const std::string& unit,
+                                 const StripChartLayout& layout = {});
+
 /// Writes a PNG atomically. @throws InvalidInput when it cannot be written.
 void writePng(const std::filesystem::path& file, const cv::Mat& image);
 
