@@ -174,7 +174,9 @@ cv::Mat stripChart(const std::vector<Series>& series, const std::string& unit,
     double var = 0.0;
     for (double x : v) var += (x - mean) * (x - mean);
     const double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;
-    cv::rectangle(img, {xOf(mean - sd), yc - 4}, {xOf(mean + sd), yc + 4}, bar, cv::FILLED);
+    // mean ± std can reach past the values' span (a skewed row): the bar stops at the plot.
+    cv::rectangle(img, {std::max(x0, xOf(mean - sd)), yc - 4},
+                  {std::min(x1, xOf(mean + sd)), yc + 4}, bar, cv::FILLED);
     for (std::size_t k = 0; k < v.size(); ++k)
       cv::circle(img, {xOf(v[k]), yc + (k % 2 ? 5 : -5)}, 3, dot, cv::FILLED, cv::LINE_AA);
     cv::line(img, {xOf(mean), yc - 10}, {xOf(mean), yc + 10}, mean_ink, 2);

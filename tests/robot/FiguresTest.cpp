@@ -142,6 +142,15 @@ TEST(Figures, StripChartPlacesEachRunOnOneSharedAxis) {
   EXPECT_NEAR(frac_110, 0.1, 0.05);
 }
 
+TEST(Figures, StripChartKeepsAWideStdBarOffTheLabels) {
+  // mean 240, std 430: mean - std lies far left of the smallest value.
+  const figures::StripChartLayout L;
+  const cv::Mat img = figures::stripChart({{"wide", {0.0, 0.0, 100.0, 100.0, 1000.0}}}, "s", L);
+  const int yc = L.margin + L.row_height / 2;
+  for (int x = 0; x < L.margin; ++x)
+    EXPECT_EQ(img.at<cv::Vec3b>(yc, x), cv::Vec3b(255, 255, 255)) << "column " << x;
+}
+
 TEST(Figures, StripChartOfEqualOrMissingValuesStillDraws) {
   const cv::Mat same = figures::stripChart({{"a", {5.0, 5.0, 5.0}}}, "s");
   EXPECT_FALSE(dotColumns(same, 0, same.rows).empty());
