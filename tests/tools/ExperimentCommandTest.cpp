@@ -1,5 +1,6 @@
 // travex experiment on the tiny world: report.json and report.md as cli.md gives them, the
-// model-free baseline and oracle once per seed, and exit 2 with one line on bad input.
+// model-free baseline and oracle once per seed, the figures, --resume, and exit 2 with one line
+// on bad input.
 
 #include <gtest/gtest.h>
 
@@ -91,6 +92,23 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
     EXPECT_EQ(png.substr(1, 3), "PNG") << f;
   }
   EXPECT_TRUE(fs::exists(out / "runs" / "proposed-2" / "explore" / "model" / "navigation.yaml"));
+
+  // --resume keeps every finished run and redoes only a missing one: the same report.
+  const fs::path kept = out / "runs" / "proposed-1" / "explore" / "log.txt";
+  const fs::path lost = out / "runs" / "oracle-2" / "tour-tour1" / "summary.json";
+  travex::test::writeFile(kept, "kept\n");
+  fs::remove(lost);
+  const RunResult again = runTravex({"experiment", "--world", kTiny.string(), "--runs", "2",
+                                     "--methods", "proposed,greedy", "--jobs", "2", "--seed", "1",
+                                     "--resume", "--out", out.string()});
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(slurp(kept), "kept\n");
+  EXPECT_TRUE(fs::exists(lost));
+  std::ifstream in2(out / "report.json");
+  json rep2 = json::parse(in2);
+  json rep1 = rep;
+  for (json* r : {&rep1, &rep2}) r->erase("exploration_wall_time_s");
+  EXPECT_EQ(rep1, rep2);
 }
 
 TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {

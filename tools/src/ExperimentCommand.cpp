@@ -77,8 +77,12 @@ int runProcess(const std::string& exe, const Job& job) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
 }
 
+json readJson(const fs::path& p);
+
 /// Runs the jobs respecting `after`, `jobs` at a time. A job whose prerequisite failed is skipped.
-void runAll(std::vector<Job>& all, int jobs, bool progress) {
+/// With `resume`, a job whose folder already holds a readable summary.json (written atomically
+/// at the end of a finished run) counts as done and is not run again.
+void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
   const std::string exe = selfExecutable();
   std::mutex m;
   std::condition_variable cv;
@@ -110,7 +114,9 @@ void runAll(std::vector<Job>& all, int jobs, bool progress) {
       int rc = -2;
       if (!skip) {
         lk.unlock();
-        rc = runProcess(exe, all[pick]);
+        rc = resume && readJson(all[pick].dir / "summary.json").is_object()
+                 ? 0
+                 : runProcess(exe, all[pick]);
         lk.lock();
       }
       all[pick].status = rc;
@@ -164,6 +170,9 @@ class ExperimentCommand : public Command {
     app.add_option("--methods", methods_,
                    "comma-separated exploration methods (default proposed,greedy,spatial-only)");
     app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]");
+    app.add_flag("--resume", resume_,
+                 "keep the runs an earlier experiment with the same arguments finished in --out "
+                 "(their summary.json exists) and run only the rest");
     opts_.add(app, "");
   }
 
@@ -239,7 +248,7 @@ class ExperimentCommand : public Command {
             jobs.push_back(j);
           }
       }
-    runAll(jobs, jobs_, opts_.showProgress());
+    runAll(jobs, jobs_, opts_.showProgress(), resume_);
 
     // Aggregate.
     json report{{"world", fs::path(world_).filename().string()}, {"runs", runs_}, {"seeds", seeds}};
@@ -451,6 +460,7 @@ class ExperimentCommand : public Command {
   std::string world_, tours_, methods_ = "proposed,greedy,spatial-only";
   int runs_ = 10, jobs_ = 2;
   double max_time_ = 0.0;
+  bool resume_ = false;
   CommonOptions opts_;
 };
 
