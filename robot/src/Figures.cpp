@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "travex/core/Statistics.hpp"
+
 namespace travex::robot::figures {
 
 namespace {
@@ -168,12 +170,8 @@ cv::Mat stripChart(const std::vector<Series>& series, const std::string& unit,
                   cv::LINE_AA);
       continue;
     }
-    double mean = 0.0;
-    for (double x : v) mean += x;
-    mean /= static_cast<double>(v.size());
-    double var = 0.0;
-    for (double x : v) var += (x - mean) * (x - mean);
-    const double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;
+    const Summary st = summarize(v);  // the report's mean and sample std
+    const double mean = st.mean, sd = st.std;
     // mean ± std can reach past the values' span (a skewed row): the bar stops at the plot.
     cv::rectangle(img, {std::max(x0, xOf(mean - sd)), yc - 4},
                   {std::min(x1, xOf(mean + sd)), yc + 4}, bar, cv::FILLED);

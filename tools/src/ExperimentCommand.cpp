@@ -217,9 +217,9 @@ class ExperimentCommand : public Command {
                   "--seed", std::to_string(s), "--out", b.dir.string()};
         b.args.insert(b.args.end(), pass.begin(), pass.end());
         jobs.push_back(b);
-        // The oracle (the world's true costs) is model-free too: the bound every learned model
-        // is measured against.
-        Job o = b;
+        // The oracle (the world's true costs) is model-free too: the reference every learned
+        // model is measured against.
+        Job o;
         o.dir = out / "runs" / ("oracle-" + std::to_string(s)) / ("tour-" + t);
         o.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "oracle",
                   "--seed", std::to_string(s), "--out", o.dir.string()};

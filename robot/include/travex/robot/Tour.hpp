@@ -2,7 +2,8 @@
 // Benchmark tours (paper Section 5, Table 5): the robot visits a world's waypoints in order with a
 // navigator — the learned model (costs and gaits, Algorithm 4), the flat-cost baseline (Eq. 5,
 // reactive gaits), gait selection (the baseline's route, the model's gaits) or the oracle (the
-// world's true map and costs: what a perfect model would drive, a lower bound for the others).
+// world's true map and costs: what a perfect model would drive with the same planner, the
+// reference for the others).
 
 #include <cstdint>
 #include <filesystem>
