@@ -311,6 +311,10 @@ void CostModelSet::update(const DescriptorTable& descriptors, Rng& rng, const La
   for (auto& m : models_) m.update(descriptors, rng, site_mask);
 }
 
+void CostModelSet::classify(const DescriptorTable& descriptors) {
+  for (auto& m : models_) m.classify(descriptors);
+}
+
 Layer CostModelSet::bestCost() {
   Layer best = geometry_.makeLayer();
   for (auto& m : models_) {

@@ -315,6 +315,19 @@ void GaitCostModel::cluster(const DescriptorTable& descriptors, Rng& rng) {
   planning_dirty_ = true;
 }
 
+void GaitCostModel::classify(const DescriptorTable& descriptors) {
+  checkDescriptors(descriptors);
+  if (classes_.empty()) return;
+  descriptors_ = descriptors;
+  has_descriptors_ = true;
+  ++descriptors_version_;
+  std::vector<TerrainClass> classes;
+  classes.reserve(classes_.size());
+  for (const auto& c : classes_) classes.push_back(c.terrain);
+  terrain_.update(descriptors, classes);  // Eq. 17 and erosion, as in cluster()
+  planning_dirty_ = true;
+}
+
 void GaitCostModel::refreshPredictions() {
   if (predicted_gp_version_ == gp_version_ && predicted_classes_version_ == classes_version_)
     return;

@@ -44,6 +44,7 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   o.look_around_at_spatial_goals = p.getInt("look_around_at_goals") != 0;
   o.goal_commitment = p.getInt("goal_commitment") != 0;
   o.commitment_radius = p.get("cluster_radius");
+  o.classify_new_cells = p.getInt("classify_new_cells") != 0;
   return o;
 }
 
@@ -181,6 +182,7 @@ void Explorer::mapFrame() {
   if (cloud.empty()) return;
   const auto variances = simulatedHeightVariances(cloud, world_->sensor());
   grid_.addCloud(cloud, variances);
+  descriptors_stale_ = true;
   // The colour octree is the 3-D record of the map (written as map/octomap.ot); it is fed at
   // octree_rate with discretized ray insertion, the grid at the sensor rate.
   if (octree_tick_.due(sim_.now())) octree_.insertCloud(cloud, world_->sensor().range, true);
@@ -268,15 +270,27 @@ void Explorer::updateSpatialGoals() {
   last_site_mask_ = std::move(candidates);
 }
 
-void Explorer::updateCostModels() {
+learning::DescriptorTable Explorer::currentDescriptors() {
   grid_.updateDescriptors(params_.get("hist_radius"));
+  descriptors_stale_ = false;
   std::vector<Layer> bins;
   bins.reserve(mapping::kDescriptorBins);
   for (int k = 0; k < mapping::kDescriptorBins; ++k) bins.push_back(grid_.descriptor(k));
-  const auto table = learning::DescriptorTable::fromLayers(geometry_, bins);
+  return learning::DescriptorTable::fromLayers(geometry_, bins);
+}
+
+void Explorer::updateCostModels() {
+  const auto table = currentDescriptors();
   const Layer* mask = last_site_mask_.size() > 0 ? &last_site_mask_ : nullptr;
   models_.update(table, learning_rng_, mask);
   models_ready_ = true;
+  if (options_.method != ExplorationMethod::SpatialOnly)
+    controller_.useCostModel(gaitCosts(), geometry_);
+}
+
+void Explorer::classifyNewCells() {
+  if (!options_.classify_new_cells || !models_ready_ || !descriptors_stale_) return;
+  models_.classify(currentDescriptors());
   if (options_.method != ExplorationMethod::SpatialOnly)
     controller_.useCostModel(gaitCosts(), geometry_);
 }
@@ -320,6 +334,7 @@ std::vector<Explorer::Goal> Explorer::currentGoals() const {
 void Explorer::plan() {
   ++result_.replans;
   refreshValid();
+  classifyNewCells();
   const auto cm_options = planning::CostMapOptions::fromParameters(params_);
   // Proposed and greedy plan on the learned merged cost (Eq. 12) and walk Algorithm 4's gaits.
   // Decision (docs/decisions/explorer.md): spatial-only plans on the learned cost of the gait its

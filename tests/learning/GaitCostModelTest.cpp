@@ -124,6 +124,66 @@ TEST(GaitCostModel, TwoTerrainLearningScenario) {
   EXPECT_NEAR(fast.measuredCost()(60, 8), z_green, 1e-5);
 }
 
+TEST(GaitCostModel, ClassifyCostsCellsMappedSinceTheLastRoundWithoutLearning) {
+  // The map first holds only rows 0–29 of the two terrains; the robot learns both costs there.
+  const DescriptorTable full = lt::twoTerrainTable();
+  const GridGeometry g = full.geometry();
+  const auto half = [&](int ix, int iy) -> Eigen::VectorXf {
+    if (iy >= 30) return Eigen::VectorXf();
+    return full.descriptor(full.columnOf(g.linear(ix, iy))).cast<float>();
+  };
+  const DescriptorTable first = DescriptorTable::fromLayers(g, lt::makeDescriptorLayers(g, half));
+  GaitCostModel fast(g, paperOptions(), "fast");
+  travex::Rng rng = travex::makeRng(1, "learning/fast");
+  const double z_gray = lt::transformedCost(1.0), z_green = lt::transformedCost(0.03);
+
+  // Without classes, classify changes nothing.
+  fast.classify(full);
+  EXPECT_TRUE(fast.classes().empty());
+  EXPECT_TRUE(fast.planningCost().isNaN().all());
+
+  for (int iy : {8, 20}) {
+    walkRow(fast, iy, 4, 34, z_gray);
+    walkRow(fast, iy, 45, 75, z_green);
+  }
+  fast.update(first, rng);
+  ASSERT_TRUE(fast.learned());
+  ASSERT_EQ(fast.classes().size(), 2u);
+  // The rows mapped after this round are undescribed for the model: NaN (c_max to a planner).
+  EXPECT_TRUE(std::isnan(fast.planningCost()(10, 50)));
+  EXPECT_TRUE(std::isnan(fast.planningCost()(70, 50)));
+  const auto classes_before = fast.classes();
+  const auto goals_before = fast.goals();
+  const std::size_t set_before = fast.learningSetSize();
+
+  fast.classify(full);
+  // The new cells take their nearest class's cost (Eq. 17, Algorithm 10) ...
+  const Layer& cost = fast.planningCost();
+  EXPECT_NEAR(cost(10, 50), fast.findClass(fast.assignedClasses()(10, 10))->cost, 1e-6);
+  EXPECT_NEAR(cost(10, 50), z_gray, 0.1);
+  EXPECT_NEAR(cost(70, 50), z_green, 0.1);
+  EXPECT_FALSE(cost.isNaN().any());
+  EXPECT_EQ(fast.assignedClasses()(10, 50), fast.assignedClasses()(10, 10));
+  EXPECT_EQ(fast.assignedClasses()(70, 50), fast.assignedClasses()(70, 10));
+  // ... and nothing is learned: the same classes, costs, goals and learning set.
+  ASSERT_EQ(fast.classes().size(), classes_before.size());
+  for (std::size_t i = 0; i < classes_before.size(); ++i) {
+    EXPECT_EQ(fast.classes()[i].terrain.id, classes_before[i].terrain.id);
+    EXPECT_EQ(fast.classes()[i].cost, classes_before[i].cost);
+  }
+  ASSERT_EQ(fast.goals().size(), goals_before.size());
+  for (std::size_t i = 0; i < goals_before.size(); ++i)
+    EXPECT_EQ(fast.goals()[i].sites.size(), goals_before[i].sites.size());
+  EXPECT_EQ(fast.learningSetSize(), set_before);
+
+  // A table of another grid is refused.
+  const GridGeometry other{0.05, Position2(0.0, 0.0), 10, 10};
+  EXPECT_THROW(
+      fast.classify(DescriptorTable::fromLayers(
+          other, lt::makeDescriptorLayers(other, [](int, int) { return lt::pureBin(0); }))),
+      travex::InvalidInput);
+}
+
 TEST(GaitCostModel, SiteMaskRestrictsGoals) {
   const DescriptorTable table = lt::twoTerrainTable();
   GaitCostModel m(table.geometry(), paperOptions(), "fast");

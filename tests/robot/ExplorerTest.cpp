@@ -225,6 +225,40 @@ TEST(Explorer, GoalCommitmentKeepsThePursuedGoalWhenTheGoalSetChanges) {
   EXPECT_EQ(run(0), "B");
 }
 
+TEST(Explorer, EveryPlanCostsTheCellsMappedSinceTheLastLearningRound) {
+  // Learning runs at 0.1 Hz, planning at 1 Hz. With classify_new_cells every plan sees each known
+  // cell in a terrain class; without it, the cells mapped since the last round are undescribed
+  // for the models (NaN, c_max to the planner) at some plan.
+  // Flat 6 m × 6 m seen by a 2 m ring, so the robot maps new cells as it walks.
+  WorldSpec s = test::exampleSpec(SensorType::Ring);
+  s.robot.sensor.range = 2.0;
+  s.has_start = true;
+  s.start = Pose2{Position2(1.05, 1.05), 0.0};
+  const auto w = test::share(test::makeWorld(s, 60, 60, 0.1, [](const Position2&) { return 0.0; }));
+  const auto unclassedAtPlans = [&](int classify) {
+    Parameters p = test::worldParameters(*w);
+    p.set("classify_new_cells", classify);
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+    int plans = 0, worst = 0;
+    while (e.step()) {
+      if (e.result().replans == plans) continue;
+      plans = e.result().replans;
+      const auto& grid = e.grid();
+      const Layer& cost = e.models().model(0).planningCostLayer();
+      int unclassed = 0;
+      for (int iy = 0; iy < grid.geometry().height; ++iy)
+        for (int ix = 0; ix < grid.geometry().width; ++ix)
+          if (grid.isKnown(ix, iy) && std::isnan(cost(ix, iy))) ++unclassed;
+      worst = std::max(worst, unclassed);
+    }
+    EXPECT_TRUE(e.result().finished) << e.result().reason;
+    EXPECT_GT(plans, 1);
+    return worst;
+  };
+  EXPECT_EQ(unclassedAtPlans(1), 0);
+  EXPECT_GT(unclassedAtPlans(0), 0);
+}
+
 TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   // Every terrain stops both gaits: the robot can turn but never walk.
   WorldSpec s = test::exampleSpec();

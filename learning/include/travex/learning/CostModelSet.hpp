@@ -45,6 +45,9 @@ class CostModelSet {
   /// GaitCostModel::update for every gait, in gait order, drawing from `rng`.
   void update(const DescriptorTable& descriptors, Rng& rng, const Layer* site_mask = nullptr);
 
+  /// GaitCostModel::classify for every gait.
+  void classify(const DescriptorTable& descriptors);
+
   /// Eq. 13: ĉ(ν) = min_g ĉ_{C^g}(ν) over the gaits' planning costs (NaN where every gait is NaN).
   [[nodiscard]] Layer bestCost();
   /// argmin of Eq. 13 per cell (ties: the lower gait id); -1 where every gait is NaN.

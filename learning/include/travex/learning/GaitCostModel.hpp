@@ -115,6 +115,16 @@ class GaitCostModel {
   void cluster(const DescriptorTable& descriptors, Rng& rng);
   void cluster(const std::vector<Layer>& descriptor_layers, Rng& rng);
 
+  /// Eq. 17 assignment and erosion of the map's current cells to the classes of the last
+  /// cluster() round, without learning: no IGNG batch, no GP change, the goals kept. The planning
+  /// costs (Algorithm 10) then cover the cells mapped since that round. Decision
+  /// (docs/decisions/learning.md, "Classifying between learning rounds"): learning runs at
+  /// 0.1 Hz (Table 4) but planning at 1 Hz, and a cell first seen after the last round would
+  /// otherwise cost c_max as an undescribed cell; on courtyard-large the robot then routed
+  /// around whatever it had seen last. Nothing changes while no class exists.
+  /// @throws InvalidInput when the descriptors do not fit the model's grid or size.
+  void classify(const DescriptorTable& descriptors);
+
   /// Algorithm 8 (Eqs. 23–24): I_C(T) = max(½ ln(σ̂²_T / σ̂²_GT), 0) for every class represented
   /// on the eroded grid, σ̂²_GT the largest prototype variance among classes with more than m_T
   /// measured cells; +inf for every class while no class qualifies or no GP exists yet.

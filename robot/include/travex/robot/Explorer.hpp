@@ -17,6 +17,7 @@
 #include "travex/core/Random.hpp"
 #include "travex/learning/CostMeasurement.hpp"
 #include "travex/learning/CostModelSet.hpp"
+#include "travex/learning/DescriptorTable.hpp"
 #include "travex/mapping/ColorOctree.hpp"
 #include "travex/mapping/ElevationGrid.hpp"
 #include "travex/mapping/SpatialGoals.hpp"
@@ -53,6 +54,9 @@ struct ExplorerOptions {
   /// instead of sequencing afresh; the path to it is planned again on the new cost map.
   bool goal_commitment = true;
   Meters commitment_radius = 0.5;  ///< [m] c_radius: how far a kept spatial goal may move
+  /// Before each plan, classify the cells mapped since the last learning round with the current
+  /// terrain classes (GaitCostModel::classify) instead of leaving them at c_max until the next.
+  bool classify_new_cells = true;
   static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
 };
 
@@ -147,7 +151,11 @@ class Explorer {
   void mapFrame();
   void measureCost();
   void updateSpatialGoals();
+  /// The grid's descriptors, brought up to date (Eq. 19 histograms).
+  [[nodiscard]] learning::DescriptorTable currentDescriptors();
   void updateCostModels();
+  /// Descriptors and class assignment of the cells mapped since the last one (classify_new_cells).
+  void classifyNewCells();
   void plan();
   /// Sends the controller along `cells` (their centres).
   void followCells(const std::vector<CellIndex>& cells);
@@ -192,6 +200,7 @@ class Explorer {
   bool goals_changed_ = true;
   bool goal_reached_ = false;
   bool spatial_ready_ = false, models_ready_ = false;
+  bool descriptors_stale_ = false;  ///< a frame was mapped since the descriptors were computed
   std::optional<Goal> current_;
   CellIndex current_site_ = CellIndex::Zero();
   bool sampling_ = false;
