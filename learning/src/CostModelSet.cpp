@@ -285,13 +285,38 @@ struct ModelArchive {
   }
 };
 
+double idealGaitCost(double v_max, double max_speed, double cost_high) {
+  if (!(v_max > 0.0) || !(max_speed > 0.0) || !(cost_high > 0.0) || !std::isfinite(v_max) ||
+      !std::isfinite(max_speed) || !std::isfinite(cost_high))
+    throw InvalidConfig("ideal gait cost: v_max, max_speed and cost_high must be positive");
+  return CostMeasurement::transform(v_max / max_speed, cost_high);  // Eq. 20
+}
+
 CostModelSet::CostModelSet(std::vector<std::string> gait_names, const GridGeometry& geometry,
-                           GaitCostModel::Options options)
+                           GaitCostModel::Options options, std::vector<double> prior_means)
     : names_(std::move(gait_names)), geometry_(geometry), options_(options) {
   if (names_.empty()) throw InvalidConfig("cost models: the world has no gaits");
   std::set<std::string> unique(names_.begin(), names_.end());
   if (unique.size() != names_.size()) throw InvalidConfig("cost models: duplicate gait names");
-  for (const auto& n : names_) models_.emplace_back(geometry, options, n);
+  if (!prior_means.empty() && prior_means.size() != names_.size())
+    throw InvalidConfig("cost models: " + std::to_string(prior_means.size()) + " prior means for " +
+                        std::to_string(names_.size()) + " gaits");
+  for (std::size_t g = 0; g < names_.size(); ++g) {
+    GaitCostModel::Options o = options;
+    if (!prior_means.empty()) {
+      if (!(prior_means[g] > 0.0) || !std::isfinite(prior_means[g]))
+        throw InvalidConfig("cost models: gait '" + names_[g] + "' has prior mean " +
+                            std::to_string(prior_means[g]) + "; it must be positive");
+      o.gp.prior_mean = prior_means[g];
+    }
+    models_.emplace_back(geometry, o, names_[g]);
+  }
+}
+
+std::vector<double> CostModelSet::priorMeans() const {
+  std::vector<double> p;
+  for (const auto& m : models_) p.push_back(m.options().gp.prior_mean);
+  return p;
 }
 
 GaitCostModel& CostModelSet::model(GaitId gait) {
@@ -368,7 +393,10 @@ void CostModelSet::save(const fs::path& dir) const {
     json state = ModelArchive::save(models_[g], w);
     const std::string file = "gait_" + std::to_string(g) + ".bin";
     w.write(dir / file);
-    gaits.push_back({{"name", names_[g]}, {"file", file}, {"model", state}});
+    gaits.push_back({{"name", names_[g]},
+                     {"file", file},
+                     {"prior_mean", models_[g].options().gp.prior_mean},
+                     {"model", state}});
   }
   index["gaits"] = gaits;
   writeTextAtomically(dir / kIndexFile, index.dump(1) + "\n");  // written last
@@ -403,14 +431,20 @@ CostModelSet CostModelSet::load(const fs::path& dir) {
       throw InvalidInput("bad grid geometry");
     const GaitCostModelOptions options = optionsFrom(index.at("options"));
     std::vector<std::string> names;
-    for (const auto& gait : index.at("gaits")) names.push_back(gait.at("name").get<std::string>());
-    CostModelSet set(names, g, options);
+    std::vector<double> priors;  // per gait since the prior-mean decision; else the shared one
+    for (const auto& gait : index.at("gaits")) {
+      names.push_back(gait.at("name").get<std::string>());
+      priors.push_back(gait.contains("prior_mean") ? gait.at("prior_mean").get<double>()
+                                                   : options.gp.prior_mean);
+    }
+    CostModelSet set(names, g, options, priors);
     std::size_t k = 0;
     for (const auto& gait : index.at("gaits")) {
       const fs::path file = dir / gait.at("file").get<std::string>();
       const detail::ArrayReader reader(file);  // throws naming the .bin file
       try {
-        set.models_[k] = ModelArchive::load(gait.at("model"), reader, g, options, names[k]);
+        set.models_[k] =
+            ModelArchive::load(gait.at("model"), reader, g, set.models_[k].options(), names[k]);
       } catch (const InvalidInput& e) {
         throw InvalidInput(file.string() + ": " + e.what());
       }

@@ -108,6 +108,15 @@ std::vector<std::string> gaitNames(const World& w) {
   return names;
 }
 
+/// Each gait's GP prior mean (gait_prior; CostModelSet's idealGaitCost), or none (the shared one).
+std::vector<double> gaitPriors(const World& w, const Parameters& p) {
+  std::vector<double> priors;
+  if (p.getInt("gait_prior") == 0) return priors;
+  for (const auto& g : w.gaits())
+    priors.push_back(learning::idealGaitCost(p.get("v_max"), g.max_speed, p.get("cost_high")));
+  return priors;
+}
+
 }  // namespace
 
 Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
@@ -123,8 +132,8 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
 
       octree_(params.get("cell_size")),
       spatial_(spatialOptions(params, world_->sensor())),
-      models_(gaitNames(*world_), geometry_,
-              learning::GaitCostModelOptions::fromParameters(params)),
+      models_(gaitNames(*world_), geometry_, learning::GaitCostModelOptions::fromParameters(params),
+              gaitPriors(*world_, params)),
       measurement_(geometry_, learning::CostMeasurementOptions::fromParameters(params)),
       learning_rng_(makeRng(seed, "learning")),
       spatial_tick_(options.spatial_rate),

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "LearningTestHelpers.hpp"
 #include "travex/core/Error.hpp"
@@ -156,6 +157,55 @@ TEST(CostModelSet, NotFinishedBeforeEveryGaitHasLearned) {
   EXPECT_FALSE(set.model(kTall).learned());
   EXPECT_FALSE(set.finished());
   EXPECT_EQ(set.goalCount(), 2u);
+}
+
+TEST(CostModelSet, EachGaitsPriorIsItsIdealTerrainCost) {
+  // Eq. 20 at the gait's top speed: fast at v_max → 20·tanh(1/20), tall at v_max/4 → 20·tanh(0.2).
+  EXPECT_NEAR(travex::learning::idealGaitCost(0.05, 0.05, 20.0), 20.0 * std::tanh(0.05), 1e-12);
+  const double tall_prior = travex::learning::idealGaitCost(0.05, 0.0125, 20.0);
+  EXPECT_NEAR(tall_prior, 20.0 * std::tanh(0.2), 1e-12);
+  EXPECT_NEAR(tall_prior, 3.9475, 1e-4);
+  EXPECT_THROW((void)travex::learning::idealGaitCost(0.05, 0.0, 20.0), travex::InvalidConfig);
+
+  const DescriptorTable table = lt::twoTerrainTable();
+  const auto options = GaitCostModel::Options::fromParameters(travex::Parameters());
+  const double fast_prior = options.gp.prior_mean;
+  CostModelSet set({"fast", "tall"}, table.geometry(), options, {fast_prior, tall_prior});
+  ASSERT_EQ(set.priorMeans(), (std::vector<double>{fast_prior, tall_prior}));
+  travex::Rng rng = travex::makeRng(1, "learning");
+  set.update(table, rng);
+  // Nothing measured: each gait costs its prior, so Eq. 13 picks the fast gait everywhere (with
+  // one shared prior the tie went to the lower id; a tall gait learned only on turf would then
+  // claim the pavement at the fast gait's cost).
+  EXPECT_NEAR(set.model(kFast).planningCost()(10, 10), fast_prior, 1e-6);  // float layer
+  EXPECT_NEAR(set.model(kTall).planningCost()(10, 10), tall_prior, 1e-6);
+  // The tall gait learns turf only: pavement, far from its measurements, stays at its prior.
+  sample(set, kTall, true);
+  set.update(table, rng);
+  set.update(table, rng);
+  ASSERT_TRUE(set.model(kTall).learned());
+  EXPECT_NEAR(set.model(kTall).planningCost()(75, 30),
+              lt::transformedCost(speedFraction(kTall, true)), 0.1);
+  EXPECT_NEAR(set.model(kTall).planningCost()(5, 30), tall_prior, 0.05);
+  EXPECT_TRUE((set.bestGait().block(0, 0, 30, 60) == kFast).all());
+
+  // Saved per gait and restored; a file without per-gait priors (older) uses the shared one.
+  const fs::path dir = freshDir("priors");
+  set.save(dir);
+  EXPECT_EQ(CostModelSet::load(dir).priorMeans(), set.priorMeans());
+  {
+    std::ifstream in(dir / "cost_model.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    for (auto& gait : j.at("gaits")) gait.erase("prior_mean");
+    std::ofstream(dir / "cost_model.json") << j.dump();
+  }
+  EXPECT_EQ(CostModelSet::load(dir).priorMeans(), (std::vector<double>{fast_prior, fast_prior}));
+  fs::remove_all(dir);
+
+  EXPECT_THROW(CostModelSet({"fast", "tall"}, table.geometry(), options, {1.0}),
+               travex::InvalidConfig);
+  EXPECT_THROW(CostModelSet({"fast", "tall"}, table.geometry(), options, {1.0, -2.0}),
+               travex::InvalidConfig);
 }
 
 TEST(CostModelSet, SaveLoadRoundTripReproducesThePlanningCosts) {

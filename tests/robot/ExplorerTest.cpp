@@ -259,6 +259,23 @@ TEST(Explorer, EveryPlanCostsTheCellsMappedSinceTheLastLearningRound) {
   EXPECT_GT(unclassedAtPlans(0), 0);
 }
 
+TEST(Explorer, EachGaitsModelStartsAtItsIdealTerrainCost) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  Parameters p = test::worldParameters(*w);
+  const Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  const std::vector<double> priors = e.models().priorMeans();
+  ASSERT_EQ(priors.size(), w->gaits().size());
+  const double c_high = p.get("cost_high");
+  for (std::size_t g = 0; g < priors.size(); ++g)  // Eq. 20 of v_max / max_speed
+    EXPECT_NEAR(priors[g], c_high * std::tanh(p.get("v_max") / w->gaits()[g].max_speed / c_high),
+                1e-12);
+  EXPECT_GT(priors.back(), 1.5 * priors.front());  // tiny's tall gait is slower than its fast one
+  p.set("gait_prior", 0);
+  const Explorer shared(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  for (double prior : shared.models().priorMeans()) EXPECT_DOUBLE_EQ(prior, priors.front());
+}
+
 TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   // Every terrain stops both gaits: the robot can turn but never walk.
   WorldSpec s = test::exampleSpec();
