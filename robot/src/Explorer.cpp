@@ -45,6 +45,7 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   o.goal_commitment = p.getInt("goal_commitment") != 0;
   o.commitment_radius = p.get("cluster_radius");
   o.classify_new_cells = p.getInt("classify_new_cells") != 0;
+  o.keep_informative_site = p.getInt("keep_informative_site") != 0;
   return o;
 }
 
@@ -486,8 +487,24 @@ int Explorer::continuedGoal(const Goal& previous, const CellIndex& previous_site
         best = static_cast<int>(i);
       }
     }
-    if (best >= 0) site = goals[static_cast<std::size_t>(best)].sites.front();
-    return best;
+    if (best >= 0) {
+      site = goals[static_cast<std::size_t>(best)].sites.front();
+      return best;
+    }
+    // Decision (docs/decisions/explorer.md, "Keeping an informative site"): the representative
+    // of the last unknown patch can jump more than c_radius at every identification while the
+    // robot, slow on turf, is still on its way; on courtyard-small seed 2 it was sent back and
+    // forth for 541 s. While the pursued site itself still sees unknown cells (Eq. 11 > 0), the
+    // robot keeps it, arrives, looks around, and the goal clears or is retired.
+    if (!options_.keep_informative_site) return -1;
+    const float gain = spatial_.informationGain()(previous_site.x(), previous_site.y());
+    if (!(std::isfinite(gain) && gain > 0.0f)) return -1;
+    for (std::size_t i = 0; i < goals.size(); ++i)
+      if (goals[i].spatial && !goals[i].user) {
+        site = previous_site;
+        return static_cast<int>(i);
+      }
+    return -1;
   }
   // Cost and user goals keep their ids: the same goal, if it still offers the same site.
   for (std::size_t i = 0; i < goals.size(); ++i) {

@@ -276,6 +276,47 @@ TEST(Explorer, EachGaitsModelStartsAtItsIdealTerrainCost) {
   for (double prior : shared.models().priorMeans()) EXPECT_DOUBLE_EQ(prior, priors.front());
 }
 
+TEST(Explorer, APursuedSpatialSiteThatStillSeesUnknownCellsIsKept) {
+  // courtyard-small seed 2 ends with one spatial goal whose representative jumps by more than
+  // c_radius at every identification: without keep_informative_site the robot abandoned a site
+  // that still had information gain and walked back and forth (1132 s of exploration instead
+  // of 772 s). Counted here: switches from a spatial site A to a spatial site B farther than
+  // c_radius, before A was reached, while A's own gain was still positive.
+  const std::string dir = test::worldDir("courtyard-small");
+  if (!std::filesystem::exists(dir + "/world.yaml"))
+    GTEST_SKIP() << "datasets/worlds/courtyard-small is missing";
+  const auto w = test::share(World::load(dir));
+  const auto abandoned = [&](int keep) {
+    Parameters p = test::worldParameters(*w);
+    p.set("keep_informative_site", keep);
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 2);
+    const double r = e.options().commitment_radius / e.grid().geometry().resolution;
+    std::optional<CellIndex> last;
+    bool last_spatial = false;
+    int count = 0;
+    while (e.now() < 700.0 && e.step()) {
+      const std::optional<CellIndex> now = e.currentGoal();
+      const bool spatial = now.has_value() && !e.currentGoalGait().has_value();
+      if (now && last && last_spatial && spatial && !(*now == *last).all()) {
+        const CellIndex d = *now - *last;
+        const float gain = e.spatialGoals().informationGain()(last->x(), last->y());
+        const bool reached =
+            (e.grid().geometry().cellOf(e.simulator().pose().position) == *last).all();
+        if (double(d.x()) * d.x() + double(d.y()) * d.y() > r * r && std::isfinite(gain) &&
+            gain > 0.0f && !reached)
+          ++count;
+      }
+      if (now) {
+        last = now;
+        last_spatial = spatial;
+      }
+    }
+    return count;
+  };
+  EXPECT_EQ(abandoned(1), 0);
+  EXPECT_GT(abandoned(0), 0);
+}
+
 TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   // Every terrain stops both gaits: the robot can turn but never walk.
   WorldSpec s = test::exampleSpec();

@@ -57,6 +57,9 @@ struct ExplorerOptions {
   /// Before each plan, classify the cells mapped since the last learning round with the current
   /// terrain classes (GaitCostModel::classify) instead of leaving them at c_max until the next.
   bool classify_new_cells = true;
+  /// With goal_commitment: keep a pursued spatial site whose representative moved beyond
+  /// c_radius while the site itself still has information gain (and some spatial goal remains).
+  bool keep_informative_site = true;
   static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
 };
 

@@ -10,5 +10,6 @@ TRAVEX_PARAM(no_progress_timeout, "", "s", 900, 900, 900, 1, 1e7, false, "an exp
 TRAVEX_PARAM(look_around_at_goals, "", "-", 1, 1, 1, 0, 1, true, "turn in place once at every reached spatial goal (1) or not (0)")
 TRAVEX_PARAM(goal_commitment, "", "-", 1, 1, 1, 0, 1, true, "after a goal-set change keep pursuing the current goal while it is still a goal (1) or sequence afresh (0)")
 TRAVEX_PARAM(classify_new_cells, "", "-", 1, 1, 1, 0, 1, true, "before each plan, assign the cells mapped since the last learning round to the current terrain classes (1) or leave them at c_max until the next round (0)")
+TRAVEX_PARAM(keep_informative_site, "", "-", 1, 1, 1, 0, 1, true, "with goal_commitment, keep a pursued spatial site that still sees unknown cells when its representative moves beyond cluster_radius (1), or sequence afresh (0)")
 TRAVEX_PARAM(gait_prior, "", "-", 1, 1, 1, 0, 1, true, "GP prior mean of each gait: its ideal-terrain cost, Eq. 20 of v_max / max_speed (1), or the fast gait's ideal cost for every gait (0)")
 TRAVEX_PARAM(tour_segment_timeout, "", "s", 3600, 3600, 3600, 1, 1e7, false, "a tour segment not completed within this time is not reached")
