@@ -123,4 +123,38 @@ TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {
   EXPECT_NE(b.err.find("--methods"), std::string::npos) << b.err;
   EXPECT_EQ(travex::test::lineCount(b.err), 1u) << b.err;
   EXPECT_FALSE(fs::exists(dir_ / "b" / "report.json"));
+
+  // What every child run would refuse is refused before --out is made and any run starts: a
+  // broken world, an unknown tour, a bad --max-time or count. Before, the children failed one
+  // by one and the report held zeros, with exit 0.
+  const fs::path broken = dir_ / "broken";
+  fs::create_directories(broken);
+  for (const auto& e : fs::directory_iterator(kTiny))
+    fs::copy(e.path(), broken / e.path().filename());
+  {
+    std::string yaml = slurp(broken / "world.yaml");
+    const auto at = yaml.find("resolution:");
+    ASSERT_NE(at, std::string::npos);
+    yaml.replace(at, yaml.find('\n', at) - at, "resolution: -4");
+    std::ofstream(broken / "world.yaml") << yaml;
+  }
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--world", broken.string()}, "resolution"},
+      {{"--world", kTiny.string(), "--tours", "nope"}, "--tours"},
+      {{"--world", kTiny.string(), "--max-time", "-5"}, "--max-time"},
+      {{"--world", kTiny.string(), "--runs", "0"}, "--runs"},
+      {{"--world", kTiny.string(), "--jobs", "0"}, "--jobs"},
+      {{"--world", kTiny.string(), "--seed", "18446744073709551615", "--runs", "2"}, "--seed"}};
+  int k = 0;
+  for (const auto& [flags, names] : cases) {
+    const fs::path out = dir_ / ("c" + std::to_string(k++));
+    std::vector<std::string> args{"experiment", "--methods", "proposed"};
+    args.insert(args.end(), flags.begin(), flags.end());
+    args.insert(args.end(), {"--out", out.string()});
+    const RunResult r = runTravex(args);
+    EXPECT_EQ(r.code, 2) << names << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
+    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << names;
+  }
 }

@@ -134,6 +134,14 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
                    dir_ / "l4", &err),
             2);
   EXPECT_FALSE(fs::exists(dir_ / "w" / "summary.json"));
+  // A negative seed is refused, not wrapped to 2^64 - 3.
+  EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --seed -3 --out '" +
+                       (dir_ / "u").string() + "'",
+                   dir_ / "l6", &err),
+            2);
+  EXPECT_NE(err.find("--seed"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "u"));
 }
 
 }  // namespace

@@ -108,7 +108,11 @@ TEST_F(GtspCommand, BadFlagsExitTwo) {
        std::vector<std::vector<std::string>>{{"--iterations", "0"},
                                              {"--time-limit", "-1"},
                                              {"--method", "lkh"},
-                                             {"--iterations", "x"}}) {
+                                             {"--iterations", "x"},
+                                             // CLI11 alone wraps "-1" to 2^64 - 1 and saturates
+                                             // an overflow: a seed nobody gave.
+                                             {"--seed", "-1"},
+                                             {"--seed", "18446744073709551616"}}) {
     std::vector<std::string> args{f.string()};
     args.insert(args.end(), flags.begin(), flags.end());
     const RunResult r = runGtsp(args, dir_);

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdlib>
 #include <sstream>
 
 #include "travex/core/AtomicFile.hpp"
@@ -15,7 +17,9 @@ void CommonOptions::add(CLI::App& app, const std::string& default_out, bool with
                  "parameter override name=value (repeatable; travex params lists names)")
       ->take_all();
   app.add_option("--profile", profile, "parameter profile: small|large|real (Table 3 column)");
-  if (with_seed) app.add_option("--seed", seed, "random seed; the same seed reproduces the run");
+  if (with_seed)
+    app.add_option("--seed", seed, "random seed; the same seed reproduces the run")
+        ->check(unsignedInteger());
   auto* o = app.add_option("--out", out, "output folder (created if missing)");
   if (default_out.empty())
     o->required();
@@ -39,6 +43,22 @@ Parameters CommonOptions::resolve(const std::optional<std::string>& world_profil
   if (!config.empty()) params.applyYamlFile(config);
   for (const auto& s : sets) params.applyAssignment(s, "--set");
   return params;
+}
+
+CLI::Validator unsignedInteger(std::uint64_t min, std::uint64_t max) {
+  return CLI::Validator(
+      [min, max](std::string& text) -> std::string {
+        const std::string want = "must be an integer from " + std::to_string(min) + " to " +
+                                 std::to_string(max) + ", got '" + text + "'";
+        if (text.empty() || text.size() > 20 ||
+            text.find_first_not_of("0123456789") != std::string::npos)
+          return want;
+        errno = 0;
+        const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
+        if (errno == ERANGE || v < min || v > max) return want;
+        return {};
+      },
+      "UINT");
 }
 
 bool CommonOptions::showProgress() const { return progress || ::isatty(STDERR_FILENO) == 1; }

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -38,6 +39,12 @@ struct CommonOptions {
   /// The output folder, created if missing. @throws InvalidInput when it cannot be created.
   [[nodiscard]] std::filesystem::path outDir() const;
 };
+
+/// CLI11 check for an unsigned integer flag: decimal digits only, from `min` to `max`. CLI11 itself
+/// converts "-3" to 2^64 − 3 and saturates overflow, which would run with a seed or count the user
+/// never gave.
+[[nodiscard]] CLI::Validator unsignedInteger(
+    std::uint64_t min = 0, std::uint64_t max = std::numeric_limits<std::uint64_t>::max());
 
 /// Writes `j` (with "parameters" added from `params`) to DIR/summary.json atomically.
 void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Parameters& params);

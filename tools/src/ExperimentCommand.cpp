@@ -13,20 +13,24 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "Command.hpp"
 #include "Common.hpp"
+#include "WorldParams.hpp"
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Progress.hpp"
 #include "travex/core/Statistics.hpp"
 #include "travex/robot/Figures.hpp"
+#include "travex/robot/World.hpp"
 
 extern char** environ;
 
@@ -164,9 +168,9 @@ class ExperimentCommand : public Command {
   }
   void configure(CLI::App& app) override {
     app.add_option("--world", world_, "world folder (world-format.md)")->required();
-    app.add_option("--runs", runs_, "explorations per method")->check(CLI::PositiveNumber);
+    app.add_option("--runs", runs_, "explorations per method")->check(unsignedInteger(1, 100000));
     app.add_option("--tours", tours_, "comma-separated tour names (default: all of the world's)");
-    app.add_option("--jobs", jobs_, "runs in parallel")->check(CLI::PositiveNumber);
+    app.add_option("--jobs", jobs_, "runs in parallel")->check(unsignedInteger(1, 1024));
     app.add_option("--methods", methods_,
                    "comma-separated exploration methods (default proposed,greedy,spatial-only)");
     app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]");
@@ -177,16 +181,34 @@ class ExperimentCommand : public Command {
   }
 
   int run() override {
-    const fs::path out = opts_.outDir();
     const fs::path world_yaml = fs::path(world_) / "world.yaml";
     if (!fs::exists(world_yaml)) throw InvalidInput(world_yaml.string() + ": no such world file");
-    (void)opts_.resolve();  // validates --config/--set/--profile before anything starts
+    // Everything a child run would refuse is refused here, before --out is created and before
+    // any run starts: the world (loaded as explore and tour load it), --config/--set/--profile,
+    // --max-time, the methods and the tours. Otherwise every child fails on its own and the
+    // report holds zeros.
+    auto [world, checked] = loadWorldWithParameters(world_, opts_);
+    if (max_time_) checked.set("max_time", *max_time_, "--max-time");
     const std::vector<std::string> methods = split(methods_);
+    if (methods.empty()) throw InvalidConfig("--methods: no method given");
     for (const auto& m : methods)
       if (m != "proposed" && m != "greedy" && m != "spatial-only")
         throw InvalidConfig("--methods: unknown method '" + m + "'");
     std::vector<std::string> tours = split(tours_);
-    if (tours.empty()) tours = worldTours(world_yaml);
+    if (tours.empty())
+      for (const auto& t : world->tours()) tours.push_back(t.name);
+    for (const auto& t : tours) {
+      try {
+        (void)world->tour(t);
+      } catch (const InvalidInput& e) {
+        throw InvalidConfig(std::string("--tours: ") + e.what());
+      }
+    }
+    if (opts_.seed >
+        std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(runs_ - 1))
+      throw InvalidConfig("--seed: seeds " + std::to_string(opts_.seed) + " + 0 … " +
+                          std::to_string(runs_ - 1) + " exceed 18446744073709551615");
+    const fs::path out = opts_.outDir();
 
     std::vector<std::string> pass;  // parameter flags every child gets
     if (!opts_.config.empty()) pass.insert(pass.end(), {"--config", opts_.config});
@@ -204,7 +226,7 @@ class ExperimentCommand : public Command {
         j.dir = out / "runs" / (m + "-" + std::to_string(s)) / "explore";
         j.args = {"explore", "--world",         world_,  "--method",    m,
                   "--seed",  std::to_string(s), "--out", j.dir.string()};
-        if (max_time_ > 0) j.args.insert(j.args.end(), {"--max-time", std::to_string(max_time_)});
+        if (max_time_) j.args.insert(j.args.end(), {"--max-time", std::to_string(*max_time_)});
         j.args.insert(j.args.end(), pass.begin(), pass.end());
         explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
         jobs.push_back(j);
@@ -348,8 +370,12 @@ class ExperimentCommand : public Command {
               << (out / "report.md").string() << "\n";
     int failed = 0;
     for (const auto& j : jobs) failed += j.status != 0;
-    if (failed > 0)
+    if (failed > 0) {
+      // The inputs were checked before the first run, so a failed run is an internal failure:
+      // the report holds the others, and the exit code says that it is incomplete.
       std::cerr << "experiment: " << failed << " runs failed or were skipped; see runs/*/log.txt\n";
+      return 1;
+    }
     return 0;
   }
 
@@ -395,18 +421,6 @@ class ExperimentCommand : public Command {
     for (std::string item; std::getline(ss, item, ',');)
       if (!item.empty()) v.push_back(item);
     return v;
-  }
-
-  static std::vector<std::string> worldTours(const fs::path& world_yaml) {
-    std::vector<std::string> names;
-    try {
-      const YAML::Node w = YAML::LoadFile(world_yaml.string());
-      if (w["tours"] && w["tours"].IsMap())
-        for (const auto& kv : w["tours"]) names.push_back(kv.first.as<std::string>());
-    } catch (const YAML::Exception& e) {
-      throw InvalidInput(world_yaml.string() + ": malformed YAML: " + e.what());
-    }
-    return names;
   }
 
   static std::string markdown(const json& r, const std::vector<std::string>& methods,
@@ -459,7 +473,7 @@ class ExperimentCommand : public Command {
 
   std::string world_, tours_, methods_ = "proposed,greedy,spatial-only";
   int runs_ = 10, jobs_ = 2;
-  double max_time_ = 0.0;
+  std::optional<double> max_time_;
   bool resume_ = false;
   CommonOptions opts_;
 };
