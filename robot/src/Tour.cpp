@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
@@ -170,6 +171,21 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
                            world->gaits()[g].name + "'");
   if (tour.points.size() < 2)
     throw InvalidInput("tour '" + tour.name + "' has fewer than 2 points");
+  // A model learned on another world plans on a map that may not hold the tour: its waypoints
+  // would fail one by one as "not reached" (exit 0), which reads like a bad model, not a
+  // mismatched one.
+  if (model)
+    for (std::size_t k = 0; k < tour.points.size(); ++k)
+      if (!model->geometry.cellAt(tour.points[k])) {
+        const GridGeometry& mg = model->geometry;
+        std::ostringstream msg;
+        msg << "--model: its map (x " << mg.origin.x() << ".." << mg.origin.x() + mg.sizeX()
+            << " m, y " << mg.origin.y() << ".." << mg.origin.y() + mg.sizeY()
+            << " m) does not hold waypoint " << k << " (" << tour.points[k].x() << ", "
+            << tour.points[k].y() << ") of tour '" << tour.name << "' of world " << world->name()
+            << ": was it learned on another world?";
+        throw InvalidInput(msg.str());
+      }
   const TourOptions options = TourOptions::fromParameters(params);
   const auto cm_options = planning::CostMapOptions::fromParameters(params);
   // The per-gait costs the navigator plans and picks gaits with: the model's, or the truth's.

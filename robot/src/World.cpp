@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <iterator>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -137,7 +138,54 @@ std::string pngKind(const PngHeader& h) {
   return std::to_string(h.bit_depth) + "-bit " + kind;
 }
 
+// A PNG's chunks are checked before OpenCV decodes it. On a truncated or corrupt file libpng
+// prints its own "libpng error: ..." on stderr before OpenCV returns an empty image, so one bad
+// file gave two lines. Walking the chunks (4-byte length, type, data, CRC-32 of type and data;
+// PNG specification, section 5.3) finds those faults first and names them.
+std::uint32_t crc32(const unsigned char* p, std::size_t n) {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+void checkPngChunks(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InvalidInput(file.string() + ": cannot open image");
+  const std::vector<unsigned char> d((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+  auto be32 = [&](std::size_t o) {
+    return (static_cast<std::uint32_t>(d[o]) << 24) | (static_cast<std::uint32_t>(d[o + 1]) << 16) |
+           (static_cast<std::uint32_t>(d[o + 2]) << 8) | d[o + 3];
+  };
+  std::size_t at = 8;  // after the signature, which readPngHeader checked
+  while (true) {
+    if (at + 12 > d.size())
+      throw InvalidInput(file.string() + ": truncated PNG (" + std::to_string(d.size()) +
+                         " bytes, no IEND chunk)");
+    const std::uint32_t len = be32(at);
+    const std::string type(reinterpret_cast<const char*>(&d[at + 4]), 4);
+    if (len > d.size() - at - 12)
+      throw InvalidInput(file.string() + ": truncated PNG (chunk " + type + " at byte " +
+                         std::to_string(at) + " runs past the end of the file)");
+    if (crc32(&d[at + 4], len + 4) != be32(at + 8 + len))
+      throw InvalidInput(file.string() + ": corrupt PNG (CRC mismatch in chunk " + type +
+                         " at byte " + std::to_string(at) + ")");
+    if (type == "IEND") return;
+    at += 12 + len;
+  }
+}
+
 cv::Mat readImage(const fs::path& file) {
+  checkPngChunks(file);
   cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw InvalidInput(file.string() + ": cannot decode image");
   return m;

@@ -136,6 +136,19 @@ TEST(Tour, ModelNavigatorsNeedAModel) {
   EXPECT_THROW((void)driveTour(w, w->tours().front(), Navigator::Learned, nullptr, p, 1),
                InvalidConfig);
   EXPECT_THROW((void)parseNavigator("teleport"), InvalidConfig);
+  // A model whose map does not hold the tour (learned on another world) is refused, not driven
+  // into "not reached" segments.
+  NavigationModel small = exactModel(*w);
+  small.geometry.width /= 4;
+  small.geometry.height /= 4;
+  small.passability = small.geometry.makeLayer(1.0f);
+  for (auto& c : small.gait_costs) c = small.geometry.makeLayer(1.0f);
+  try {
+    (void)driveTour(w, w->tours().front(), Navigator::Learned, &small, p, 1);
+    ADD_FAILURE() << "a model whose map misses the tour was driven";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("another world"), std::string::npos) << e.what();
+  }
   EXPECT_EQ(parseNavigator("gait-selection"), Navigator::GaitSelection);
 }
 

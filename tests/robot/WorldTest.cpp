@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <queue>
 
@@ -466,6 +467,31 @@ TEST(World, ErrorUnknownKeyButExtraIsAllowed) {
   t.yaml()["robot"]["footprint_radus"] = 0.3;
   t.saveYaml();
   expectInvalid(t.dir(), {"unknown key 'robot.footprint_radus'"});
+}
+
+TEST(World, ErrorTruncatedOrCorruptPng) {
+  // libpng would print "libpng error: ..." on stderr beside our line: the chunk walk names the
+  // fault before OpenCV decodes the file.
+  auto bytes = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  {
+    BrokenTiny t;
+    const std::string b = bytes(t.dir() / "color.png");
+    ASSERT_GT(b.size(), 100u);
+    std::ofstream(t.dir() / "color.png", std::ios::binary) << b.substr(0, b.size() / 2);
+    expectInvalid(t.dir(), {"color.png", "truncated PNG"});
+  }
+  {
+    BrokenTiny t;
+    std::string b = bytes(t.dir() / "color.png");
+    const std::size_t idat = b.find("IDAT");
+    ASSERT_NE(idat, std::string::npos);
+    b[idat + 10] = static_cast<char>(b[idat + 10] ^ 0x5A);  // a byte of the compressed data
+    std::ofstream(t.dir() / "color.png", std::ios::binary) << b;
+    expectInvalid(t.dir(), {"color.png", "corrupt PNG", "IDAT"});
+  }
 }
 
 TEST(World, ErrorMissingFilesAndBadValues) {
