@@ -87,25 +87,25 @@ std::vector<CostAgreement> compareCosts(const NavigationModel& model, const Worl
       tc.true_relative = speed > 0 ? 1.0 / speed : std::numeric_limits<double>::infinity();
       a.terrains.push_back(tc);
     }
-    // Kendall's τ over terrains the model has a cost for; the scaled ratio over those the gait
-    // can also walk (an unwalkable terrain's true cost is infinite, its model cost capped).
+    // Kendall's τ and the scaled ratio over the terrains the model has a cost for and the gait
+    // can walk. An unwalkable terrain (speed 0: walls, boxes) is an obstacle of the geometry,
+    // which passability scores; the cost model gives its top whatever class it looks like, so
+    // its infinite true cost would only pull τ down (docs/decisions/evaluation.md).
     std::vector<double> m, tr;
     double m_min = std::numeric_limits<double>::infinity(), t_min = m_min;
     for (const auto& tc : a.terrains) {
-      if (!std::isfinite(tc.model_median)) continue;
+      if (!std::isfinite(tc.model_median) || !std::isfinite(tc.true_relative)) continue;
       m.push_back(tc.model_median);
       tr.push_back(tc.true_relative);
-      if (std::isfinite(tc.true_relative)) {
-        m_min = std::min(m_min, tc.model_median);
-        t_min = std::min(t_min, tc.true_relative);
-      }
+      m_min = std::min(m_min, tc.model_median);
+      t_min = std::min(t_min, tc.true_relative);
     }
     const double tau = mapping::kendallTau(m, tr);
     if (std::isfinite(tau)) a.rank_agreement = tau;
     double sum = 0.0;
     int n = 0;
     for (std::size_t k = 0; k < m.size(); ++k) {
-      if (!std::isfinite(tr[k]) || !(m[k] > 0) || !(m_min > 0)) continue;
+      if (!(m[k] > 0) || !(m_min > 0)) continue;
       sum += std::abs(std::log((m[k] / m_min) / (tr[k] / t_min)));
       ++n;
     }

@@ -151,5 +151,25 @@ TEST(MapEvaluation, CostAgreementOfHandMadeModels) {
   EXPECT_THROW((void)compareCosts(missing, *w, "m"), InvalidInput);
 }
 
+TEST(MapEvaluation, RankAgreementLeavesOutTerrainsTheGaitCannotWalk) {
+  // Pavement (x < 0.5 m), turf (0.5–1 m) and a wall terrain of speed 0 (x ≥ 1 m). A cost model
+  // does not learn obstacles (passability does), so its cost on the wall is whatever class the
+  // wall's top looks like. Counting the wall's infinite true cost in τ made a model that ranks
+  // every walkable terrain right score τ = 0.15 on courtyard-large.
+  WorldSpec spec = test::exampleSpec();
+  spec.terrains.push_back({2, "wall", {0.0, 0.0}});
+  const World w = test::makeWorld(
+      spec, 30, 20, 0.05, [](const Position2&) { return 0.0; },
+      [](const Position2& p) { return p.x() < 0.5 ? 0 : (p.x() < 1.0 ? 1 : 2); });
+  const auto c = compareCosts(constantModel(w, {{1.0f, 33.0f, 1.0f}, {4.0f, 5.0f, 4.0f}}), w, "m");
+  ASSERT_EQ(c.size(), 2u);
+  ASSERT_EQ(c[0].terrains.size(), 3u);
+  EXPECT_GT(c[0].terrains[2].cells, 0u);  // the wall has a model median, and no rank
+  ASSERT_TRUE(c[0].rank_agreement.has_value());
+  EXPECT_DOUBLE_EQ(*c[0].rank_agreement, 1.0);
+  ASSERT_TRUE(c[1].rank_agreement.has_value());
+  EXPECT_DOUBLE_EQ(*c[1].rank_agreement, 1.0);
+}
+
 }  // namespace
 }  // namespace travex::robot
