@@ -82,7 +82,25 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
     EXPECT_GE(mw["p_two_sided"].get<double>(), 0.0);
     EXPECT_LE(mw["p_two_sided"].get<double>(), 1.0);
   }
+  // The cost models against the world's costs: each run's evaluation/summary.json aggregated.
+  for (const char* m : {"proposed", "greedy"})
+    for (const char* g : {"fast", "tall"}) {
+      const json& c = rep["cost_models"][m][g];
+      expectStats(c["ratio_error"], 2, std::string(m) + " " + g);
+      double sum = 0.0;
+      for (int s = 1; s <= 2; ++s) {
+        std::ifstream ev(out / "runs" / (std::string(m) + "-" + std::to_string(s)) / "explore" /
+                         "evaluation" / "summary.json");
+        sum += json::parse(ev)["cost"][g]["ratio_error"].get<double>();
+      }
+      EXPECT_NEAR(c["ratio_error"]["mean"].get<double>(), sum / 2, 1e-12) << m << " " << g;
+    }
+  // tiny's fast gait: turf far above pavement, as the world has it (τ = 1).
+  EXPECT_DOUBLE_EQ(rep["cost_models"]["proposed"]["fast"]["rank_agreement"]["mean"].get<double>(),
+                   1.0);
+  EXPECT_TRUE(rep["mann_whitney"].contains("cost_models fast ratio_error proposed vs greedy"));
   const std::string md = slurp(out / "report.md");
+  EXPECT_NE(md.find("Learned cost models against the world's costs"), std::string::npos);
   EXPECT_NE(md.find("proposed/learned ÷ baseline"), std::string::npos);
   EXPECT_NE(md.find("proposed/learned ÷ oracle"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "runs" / "oracle-1" / "tour-tour1" / "summary.json"));

@@ -150,10 +150,10 @@ json stats(const std::vector<double>& v) {
   return json{{"mean", s.mean}, {"std", s.std}, {"values", v}};
 }
 
-std::string pm(const json& s) {
-  if (!s.contains("mean")) return "–";
+std::string pm(const json& s, int digits = 1) {
+  if (!s.contains("mean") || s["values"].empty()) return "–";
   std::ostringstream o;
-  o << std::fixed << std::setprecision(1) << s["mean"].get<double>() << " ± "
+  o << std::fixed << std::setprecision(digits) << s["mean"].get<double>() << " ± "
     << s["std"].get<double>();
   return o.str();
 }
@@ -299,6 +299,36 @@ class ExperimentCommand : public Command {
     report["explorations_finished"] = finished;
     report["exploration_wall_time_s"] = wall;
 
+    // How good each method's learned cost models are, from every exploration's
+    // evaluation/summary.json (travex explore compares its model with the world: ratio error and
+    // Kendall's τ per gait, docs/decisions/evaluation.md). A tour only shows a model's errors
+    // where its route depends on them; this shows them all.
+    json models_json = json::object();
+    std::map<std::string, std::map<std::string, std::vector<double>>> ratio_values;
+    std::vector<std::string> gait_names;
+    for (const auto& m : methods) {
+      std::map<std::string, std::vector<double>> ratio, tau;
+      for (auto s : seeds) {
+        const json ev = readJson(out / "runs" / (m + "-" + std::to_string(s)) / "explore" /
+                                 "evaluation" / "summary.json");
+        if (!ev.is_object() || !ev.contains("cost") || !ev["cost"].is_object()) continue;
+        for (const auto& [g, c] : ev["cost"].items()) {
+          if (std::find(gait_names.begin(), gait_names.end(), g) == gait_names.end())
+            gait_names.push_back(g);
+          if (c.contains("ratio_error") && c["ratio_error"].is_number())
+            ratio[g].push_back(c["ratio_error"].get<double>());
+          if (c.contains("rank_agreement") && c["rank_agreement"].is_number())
+            tau[g].push_back(c["rank_agreement"].get<double>());
+        }
+      }
+      json mj = json::object();
+      for (const auto& g : gait_names)
+        mj[g] = {{"ratio_error", stats(ratio[g])}, {"rank_agreement", stats(tau[g])}};
+      models_json[m] = mj;
+      ratio_values[m] = ratio;
+    }
+    report["cost_models"] = models_json;
+
     json tours_json = json::object();
     std::map<std::string, std::map<std::string, std::vector<double>>> totals;
     for (const auto& t : tours) {
@@ -360,6 +390,13 @@ class ExperimentCommand : public Command {
       for (const auto& m : methods)
         test(t + " total_s " + m + "/learned vs baseline", totals[t][m + "/learned"],
              totals[t]["baseline"]);
+    // A smaller ratio error is a model closer to the world's costs.
+    if (ratio_values.count("proposed"))
+      for (const auto& m : methods)
+        if (m != "proposed")
+          for (const auto& g : gait_names)
+            test("cost_models " + g + " ratio_error proposed vs " + m, ratio_values["proposed"][g],
+                 ratio_values[m][g]);
     report["mann_whitney"] = mw;
 
     writeJsonFile(out / "report.json", report);
@@ -458,6 +495,19 @@ class ExperimentCommand : public Command {
           o << "\n" << m << "/learned ÷ baseline = " << std::setprecision(3) << l / base << "\n";
         if (oracle > 0 && l > 0)
           o << "\n" << m << "/learned ÷ oracle = " << std::setprecision(3) << l / oracle << "\n";
+      }
+    }
+    if (r.contains("cost_models") && !r["cost_models"].empty()) {
+      o << "\n## Learned cost models against the world's costs, mean ± std\n\n"
+           "Each exploration's `evaluation/summary.json`: the mean |log| ratio error of the "
+           "model's cost per terrain (0 = the world's relative costs) and Kendall's τ_b of its "
+           "ranking (1 = the world's order), over the terrains the gait can walk.\n\n"
+           "| method | gait | ratio error | rank agreement τ_b |\n|---|---|---|---|\n";
+      for (const auto& m : methods) {
+        if (!r["cost_models"].contains(m)) continue;
+        for (const auto& [g, v] : r["cost_models"][m].items())
+          o << "| " << m << " | " << g << " | " << pm(v["ratio_error"], 3) << " | "
+            << pm(v["rank_agreement"], 3) << " |\n";
       }
     }
     o << "\n## Mann–Whitney U tests\n\n| comparison | U | p (two-sided) | p (first smaller) "
