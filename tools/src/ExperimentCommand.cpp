@@ -306,6 +306,7 @@ class ExperimentCommand : public Command {
     json models_json = json::object();
     std::map<std::string, std::map<std::string, std::vector<double>>> ratio_values;
     std::vector<std::string> gait_names;
+    for (const auto& g : world->gaits()) gait_names.push_back(g.name);
     for (const auto& m : methods) {
       std::map<std::string, std::vector<double>> ratio, tau;
       for (auto s : seeds) {
@@ -313,8 +314,6 @@ class ExperimentCommand : public Command {
                                  "evaluation" / "summary.json");
         if (!ev.is_object() || !ev.contains("cost") || !ev["cost"].is_object()) continue;
         for (const auto& [g, c] : ev["cost"].items()) {
-          if (std::find(gait_names.begin(), gait_names.end(), g) == gait_names.end())
-            gait_names.push_back(g);
           if (c.contains("ratio_error") && c["ratio_error"].is_number())
             ratio[g].push_back(c["ratio_error"].get<double>());
           if (c.contains("rank_agreement") && c["rank_agreement"].is_number())
