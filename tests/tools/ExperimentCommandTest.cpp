@@ -104,7 +104,8 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
   EXPECT_NE(md.find("proposed/learned ÷ baseline"), std::string::npos);
   EXPECT_NE(md.find("proposed/learned ÷ oracle"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "runs" / "oracle-1" / "tour-tour1" / "summary.json"));
-  for (const char* f : {"exploration_time.png", "tour1_total.png"}) {
+  for (const char* f : {"exploration_time.png", "tour1_total.png", "cost_model_error_fast.png",
+                        "cost_model_error_tall.png"}) {
     const std::string png = slurp(out / "figures" / f);
     ASSERT_GT(png.size(), 8u) << f;
     EXPECT_EQ(png.substr(1, 3), "PNG") << f;

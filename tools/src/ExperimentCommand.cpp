@@ -401,7 +401,7 @@ class ExperimentCommand : public Command {
     writeJsonFile(out / "report.json", report);
     writeTextAtomically(out / "report.md", markdown(report, methods, tours));
     writeFigures(out / "figures", fs::path(world_).filename().string(), methods, tours, expl_values,
-                 totals);
+                 totals, gait_names, ratio_values);
     std::cout << "experiment: " << jobs.size() << " runs; report in "
               << (out / "report.md").string() << "\n";
     int failed = 0;
@@ -422,7 +422,9 @@ class ExperimentCommand : public Command {
       const fs::path& dir, const std::string& world, const std::vector<std::string>& methods,
       const std::vector<std::string>& tours,
       const std::map<std::string, std::vector<double>>& expl_values,
-      const std::map<std::string, std::map<std::string, std::vector<double>>>& totals) {
+      const std::map<std::string, std::map<std::string, std::vector<double>>>& totals,
+      const std::vector<std::string>& gaits,
+      const std::map<std::string, std::map<std::string, std::vector<double>>>& ratio_values) {
     namespace fig = robot::figures;
     std::vector<fig::Series> e;
     for (const auto& m : methods) {
@@ -448,6 +450,20 @@ class ExperimentCommand : public Command {
       fig::writePng(dir / (t + "_total.png"),
                     fig::annotate(fig::stripChart(rows, "time to drive " + t + " [s], simulated"),
                                   {"Tour " + t + " per navigator and model, " + world, {}, {}}));
+    }
+    // One chart per gait: the gaits' errors differ by orders of magnitude.
+    for (const auto& g : gaits) {
+      std::vector<fig::Series> rows;
+      for (const auto& m : methods) {
+        std::vector<double> v;
+        if (const auto it = ratio_values.find(m); it != ratio_values.end())
+          if (const auto jt = it->second.find(g); jt != it->second.end()) v = jt->second;
+        rows.push_back({m, v});
+      }
+      fig::writePng(
+          dir / ("cost_model_error_" + g + ".png"),
+          fig::annotate(fig::stripChart(rows, "ratio error (0 = the world's costs)"),
+                        {"Learned " + g + "-gait cost models per method, " + world, {}, {}}));
     }
   }
 
@@ -515,7 +531,8 @@ class ExperimentCommand : public Command {
       o << "| " << k << " | " << v["U"] << " | " << std::setprecision(4)
         << v["p_two_sided"].get<double>() << " | " << v["p_less"].get<double>() << " |\n";
     o << "\nStrip charts of these times: `figures/exploration_time.png` and "
-         "`figures/TOUR_total.png`. "
+         "`figures/TOUR_total.png`; of the cost models' errors: "
+         "`figures/cost_model_error_GAIT.png`. "
          "Per-run outputs (maps, models, figures, logs) are under `runs/`.\n";
     return o.str();
   }
