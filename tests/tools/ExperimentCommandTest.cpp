@@ -177,3 +177,22 @@ TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {
     EXPECT_FALSE(fs::exists(out)) << names;
   }
 }
+
+TEST_F(ExperimentCommand, AFailedRunMakesTheExitCodeOneAndTheReportKeepsTheRest) {
+  // Inputs pass the checks; then one child run cannot write its folder (a file is in the way).
+  const fs::path out = dir_ / "exp";
+  fs::create_directories(out / "runs" / "oracle-1");
+  travex::test::writeFile(out / "runs" / "oracle-1" / "tour-tour1", "in the way\n");
+  const RunResult r = runTravex({"experiment", "--world", kTiny.string(), "--runs", "1",
+                                 "--methods", "proposed", "--jobs", "2", "--out", out.string()});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("1 runs failed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot create folder"), std::string::npos) << r.err;
+  EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+  std::ifstream in(out / "report.json");
+  ASSERT_TRUE(in) << "the report is still written";
+  const json rep = json::parse(in);
+  expectStats(rep["exploration_time_s"]["proposed"], 1, "proposed");
+  expectStats(rep["tours"]["tour1"]["proposed/learned"]["total_s"], 1, "learned");
+  expectStats(rep["tours"]["tour1"]["oracle"]["total_s"], 0, "oracle");
+}

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -46,6 +47,7 @@ struct Job {
   fs::path dir;                   ///< its --out folder (summary.json lands there)
   std::vector<int> after;         ///< indices of jobs that must succeed first
   int status = -1;                ///< exit code once finished; -2 skipped
+  std::string error;              ///< why it could not start (its folder or the spawn)
 };
 
 std::string selfExecutable() {
@@ -55,9 +57,16 @@ std::string selfExecutable() {
   return std::string(buf.data(), static_cast<std::size_t>(n));
 }
 
-/// Runs `exe args…` with stdout/stderr to dir/log.txt; returns its exit code.
-int runProcess(const std::string& exe, const Job& job) {
-  fs::create_directories(job.dir);
+/// Runs `exe args…` with stdout/stderr to dir/log.txt; returns its exit code, or 126 (folder)
+/// and 127 (spawn) with `job.error` set when it cannot start. Runs in a worker thread, so it
+/// must not throw: an exception there would terminate the whole experiment.
+int runProcess(const std::string& exe, Job& job) {
+  std::error_code ec;
+  fs::create_directories(job.dir, ec);
+  if (ec) {
+    job.error = "cannot create folder " + job.dir.string() + ": " + ec.message();
+    return 126;
+  }
   const std::string log = (job.dir / "log.txt").string();
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
@@ -73,7 +82,10 @@ int runProcess(const std::string& exe, const Job& job) {
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return 127;
+  if (rc != 0) {
+    job.error = "cannot start " + exe + ": " + std::strerror(rc);
+    return 127;
+  }
   int st = 0;
   while (waitpid(pid, &st, 0) < 0) {
     if (errno != EINTR) return 127;
@@ -409,7 +421,11 @@ class ExperimentCommand : public Command {
     if (failed > 0) {
       // The inputs were checked before the first run, so a failed run is an internal failure:
       // the report holds the others, and the exit code says that it is incomplete.
-      std::cerr << "experiment: " << failed << " runs failed or were skipped; see runs/*/log.txt\n";
+      std::string first_error;
+      for (const auto& j : jobs)
+        if (first_error.empty() && !j.error.empty()) first_error = "; " + j.error;
+      std::cerr << "experiment: " << failed << " runs failed or were skipped; see runs/*/log.txt"
+                << first_error << "\n";
       return 1;
     }
     return 0;
