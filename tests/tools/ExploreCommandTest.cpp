@@ -134,6 +134,10 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
                    dir_ / "l4", &err),
             2);
   EXPECT_FALSE(fs::exists(dir_ / "w" / "summary.json"));
+  // A misspelt subcommand is named, not reported as a missing one.
+  EXPECT_EQ(travex("explor --world '" + kTiny.string() + "'", dir_ / "l7", &err), 2);
+  EXPECT_NE(err.find("unknown subcommand 'explor'"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   // A negative seed is refused, not wrapped to 2^64 - 3.
   EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --seed -3 --out '" +
                        (dir_ / "u").string() + "'",

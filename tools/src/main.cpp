@@ -40,7 +40,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::Success& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // One clear line; CLI11 would print the whole help.
+    // One clear line; CLI11 would print the whole help. A misspelt subcommand would read "A
+    // subcommand is required", so name it.
+    if (argc > 1 && argv[1][0] != '-' && std::none_of(subs.begin(), subs.end(), [&](const auto& s) {
+          return s.second->name() == argv[1];
+        })) {
+      std::cerr << "travex: unknown subcommand '" << argv[1] << "' (travex --help lists them)\n";
+      return 2;
+    }
     std::cerr << "travex: " << e.what() << " (see travex --help)\n";
     return 2;
   }
