@@ -111,6 +111,34 @@ TEST(WorldCommand, AWorldFromAnE57ScanLoadsAndIsExplored) {
   EXPECT_EQ(s["size"], json({21, 21}));
 }
 
+TEST(WorldCommand, TheShippedRulesFileBuildsAWorldThatIsExplored) {
+  // datasets/terrain-rules/hexapod-courtyard.yaml, the example the README points to: the paper's
+  // hexapod with the full D435-sized camera. In the milk-carton frame the brown wooden table is
+  // "ground", not turf (cli.md's example green box would take it).
+  const fs::path rules =
+      fs::path(TRAVEX_SOURCE_DIR) / "datasets" / "terrain-rules" / "hexapod-courtyard.yaml";
+  ASSERT_TRUE(fs::exists(rules)) << rules;
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  test::TempDir tmp;
+  const fs::path world = tmp.path() / "world";
+  auto r = runTravex({"world", "--from", kMilk, "--pose", kMilkPose, "--terrain-rules",
+                      rules.string(), "--out", world.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = readJson(world / "summary.json");
+  int turf = -1, ground = -1;
+  for (const auto& t : s["terrains"]) {
+    if (t["name"] == "turf-green") turf = t["cells"].get<int>();
+    if (t["name"] == "ground") ground = t["cells"].get<int>();
+  }
+  EXPECT_GE(turf, 0);
+  EXPECT_LT(turf, s["cells_measured"].get<int>() / 10) << "the table is not turf";
+  EXPECT_GT(ground, 0);
+  const int v = validate(world);
+  if (v >= 0) EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
+  r = runTravex({"explore", "--world", world.string(), "--out", (tmp.path() / "ex").string()});
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
 TEST(WorldCommand, BadRulesAndInputsAreExitTwoWithOneLine) {
   if (!fs::exists(kCube)) GTEST_SKIP() << "test data missing: " << kCube;
   test::TempDir tmp;
