@@ -10,6 +10,7 @@ find_package(GDAL REQUIRED)
 find_package(fcl REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 for the world PNGs' chunk check
 find_package(benchmark REQUIRED)
 
 # OctoMap exports variables only: wrap them in an imported target.

@@ -1,5 +1,7 @@
 #include "travex/robot/World.hpp"
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -141,27 +143,13 @@ std::string pngKind(const PngHeader& h) {
 // A PNG's chunks are checked before OpenCV decodes it. On a truncated or corrupt file libpng
 // prints its own "libpng error: ..." on stderr before OpenCV returns an empty image, so one bad
 // file gave two lines. Walking the chunks (4-byte length, type, data, CRC-32 of type and data;
-// PNG specification, section 5.3) finds those faults first and names them.
-std::uint32_t crc32(const unsigned char* p, std::size_t n) {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
-
-void checkPngChunks(const fs::path& file) {
+// PNG specification, section 5.3; zlib's crc32) finds those faults first and names them.
+/// The file's bytes, once its chunks are whole; OpenCV then decodes these bytes.
+std::vector<unsigned char> readCheckedPng(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InvalidInput(file.string() + ": cannot open image");
-  const std::vector<unsigned char> d((std::istreambuf_iterator<char>(in)),
-                                     std::istreambuf_iterator<char>());
+  std::vector<unsigned char> d((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
   auto be32 = [&](std::size_t o) {
     return (static_cast<std::uint32_t>(d[o]) << 24) | (static_cast<std::uint32_t>(d[o + 1]) << 16) |
            (static_cast<std::uint32_t>(d[o + 2]) << 8) | d[o + 3];
@@ -176,17 +164,17 @@ void checkPngChunks(const fs::path& file) {
     if (len > d.size() - at - 12)
       throw InvalidInput(file.string() + ": truncated PNG (chunk " + type + " at byte " +
                          std::to_string(at) + " runs past the end of the file)");
-    if (crc32(&d[at + 4], len + 4) != be32(at + 8 + len))
+    if (::crc32(0L, &d[at + 4], static_cast<uInt>(len + 4)) != be32(at + 8 + len))
       throw InvalidInput(file.string() + ": corrupt PNG (CRC mismatch in chunk " + type +
                          " at byte " + std::to_string(at) + ")");
-    if (type == "IEND") return;
+    if (type == "IEND") return d;
     at += 12 + len;
   }
 }
 
 cv::Mat readImage(const fs::path& file) {
-  checkPngChunks(file);
-  cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  const std::vector<unsigned char> bytes = readCheckedPng(file);
+  cv::Mat m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw InvalidInput(file.string() + ": cannot decode image");
   return m;
 }
