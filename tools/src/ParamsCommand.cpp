@@ -1,5 +1,6 @@
 // travex params: lists every parameter with its effective value, unit and meaning.
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 
@@ -26,13 +27,24 @@ class ParamsCommand : public Command {
       return 0;
     }
     const auto values = p.toJson();
+    // Each column is as wide as its longest entry plus two spaces, so a long name or value
+    // never runs into the next column (a fixed width once printed
+    // "spatial_goal_min_new_cells10").
+    std::size_t wName = 4, wValue = 5, wUnit = 4, wSymbol = 6;
+    for (const auto& s : parameterTable()) {
+      wName = std::max(wName, s.name.size());
+      wValue = std::max(wValue, values[s.name].dump().size());
+      wUnit = std::max(wUnit, s.unit.size());
+      wSymbol = std::max(wSymbol, s.symbol.size());
+    }
+    const auto col = [](std::size_t w) { return std::setw(static_cast<int>(w + 2)); };
     std::cout << "# profile: " << profileName(p.profile()) << "\n";
-    std::cout << std::left << std::setw(24) << "name" << std::setw(14) << "value" << std::setw(8)
-              << "unit" << std::setw(16) << "symbol"
+    std::cout << std::left << col(wName) << "name" << col(wValue) << "value" << col(wUnit) << "unit"
+              << col(wSymbol) << "symbol"
               << "meaning\n";
     for (const auto& s : parameterTable()) {
-      std::cout << std::left << std::setw(24) << s.name << std::setw(14) << values[s.name].dump()
-                << std::setw(8) << s.unit << std::setw(16) << s.symbol << s.meaning;
+      std::cout << std::left << col(wName) << s.name << col(wValue) << values[s.name].dump()
+                << col(wUnit) << s.unit << col(wSymbol) << s.symbol << s.meaning;
       if (!s.choices.empty()) {
         std::cout << " (";
         for (std::size_t i = 0; i < s.choices.size(); ++i)
