@@ -47,11 +47,14 @@ endif()
 find_package(rosbag_storage REQUIRED)
 find_package(roslz4 REQUIRED)
 find_package(sensor_msgs REQUIRED)
+# rosbag's own logger; the bag reader turns it off because its errors reach the user as the
+# exception text of one line instead.
+find_package(console_bridge REQUIRED)
 if(NOT TARGET travex_rosbag)
   add_library(travex_rosbag INTERFACE)
   target_include_directories(travex_rosbag SYSTEM INTERFACE ${rosbag_storage_INCLUDE_DIRS}
                              ${roslz4_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
   target_link_libraries(travex_rosbag INTERFACE ${rosbag_storage_LIBRARIES} ${roslz4_LIBRARIES}
-                        ${sensor_msgs_LIBRARIES})
+                        ${sensor_msgs_LIBRARIES} console_bridge::console_bridge)
   add_library(travex::rosbag ALIAS travex_rosbag)
 endif()

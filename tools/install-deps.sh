@@ -8,7 +8,7 @@ PACKAGES=(
   g++ make cmake ninja-build pkg-config ccache git ca-certificates python3 python3-yaml
   libeigen3-dev libpcl-dev liboctomap-dev libopencv-dev libfcl-dev libembree-dev libgdal-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libxerces-c-dev librosbag-storage-dev libroslz4-dev libsensor-msgs-dev zlib1g-dev
+  libxerces-c-dev librosbag-storage-dev libconsole-bridge-dev libroslz4-dev libsensor-msgs-dev zlib1g-dev
 )
 
 missing=()

@@ -1,5 +1,6 @@
 #include "travex/perception/BagReader.hpp"
 
+#include <console_bridge/console.h>
 #include <geometry_msgs/Transform.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -264,6 +265,11 @@ struct BagReader::Impl {
       if (std::string(magic, 13) != "#ROSBAG V2.0\n")
         fail("ROS bag version " + std::string(magic + 9, 3) + " is not supported (only 2.0)");
     }
+    // rosbag and ROS's header parser print their errors through console_bridge before they
+    // throw ("Error: Received an invalid TCPROS header ... at line 103 in header.cpp"). The
+    // exception text reaches the user in our one line, so the library's own log is turned off;
+    // travex logs nothing through console_bridge.
+    console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
     try {
       bag.open(path.string(), rosbag::bagmode::Read);
     } catch (const std::exception& e) {

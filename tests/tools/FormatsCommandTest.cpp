@@ -100,6 +100,22 @@ TEST(FormatsCommand, TruncatedBagIsRefused) {
   expectTruncatedCopiesRefused(f, ".bag", {n - 1, n - 5000, n / 2, 4096, 20});
 }
 
+TEST(FormatsCommand, BagWithACorruptRecordHeaderIsRefusedInOneLine) {
+  // ROS's header parser logs "Error: Received an invalid TCPROS header ..." through
+  // console_bridge before rosbag throws; that log once came out as two more stderr lines. The
+  // bag header record's first field "op=" loses its '=' here.
+  const std::string f = kData + "/realsense_bag/single_depth_color_640x480.bag";
+  if (!fs::exists(f)) GTEST_SKIP() << "test data missing: " << f;
+  std::string bytes = slurp(f);
+  const std::size_t eq = bytes.find("op=");
+  ASSERT_NE(eq, std::string::npos);
+  bytes[eq + 2] = '_';
+  TempDir tmp("travex-formats");
+  const std::string bad = tmp.file("no-equals.bag");
+  writeFile(bad, bytes);
+  expectRefused(tmp, bad, "cannot read ROS bag");
+}
+
 TEST(FormatsCommand, TruncatedPtxIsRefused) {
   // The same points as simple.las. Text: cuts that remove whole points (a cut inside the last
   // number could leave a valid file).
