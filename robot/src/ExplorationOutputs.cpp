@@ -3,9 +3,11 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "travex/core/AtomicFile.hpp"
+#include "travex/core/Error.hpp"
 #include "travex/mapping/ColorQuantizer.hpp"
 #include "travex/mapping/GridIO.hpp"
 #include "travex/mapping/Render.hpp"
@@ -15,6 +17,7 @@
 namespace travex::robot {
 
 namespace fs = std::filesystem;
+using json = nlohmann::json;
 
 NavigationModel navigationModel(Explorer& explorer) {
   NavigationModel m;
@@ -178,12 +181,27 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
 
   // evaluation/: the final map against the world it explored (cli.md `travex evaluate`), with
   // the learned model's per-gait costs against the true ones.
-  const MapEvaluation ev =
-      evaluateAgainstWorld(mapping::MapLayers::fromGrid(grid), explorer.world(),
-                           explorer.parameters().get("obstacle_roughness"), &nav, "model");
-  writeEvaluation(ev, out / "evaluation",
-                  {{"map", "map"}, {"against", "world"}, {"world", explorer.world().name()}}, s,
-                  &explorer.parameters());
+  // A map with no known cell, or none inside the world (a run whose localisation noise threw every
+  // point off the world), has nothing to compare: the exploration itself succeeded, so its
+  // evaluation says why it was skipped instead of failing the run after the other outputs.
+  const json head = {{"map", "map"}, {"against", "world"}, {"world", explorer.world().name()}};
+  std::optional<MapEvaluation> ev;
+  std::string skipped;
+  try {
+    ev = evaluateAgainstWorld(mapping::MapLayers::fromGrid(grid), explorer.world(),
+                              explorer.parameters().get("obstacle_roughness"), &nav, "model");
+  } catch (const InvalidInput& e) {
+    skipped = e.what();
+  }
+  if (ev) {
+    writeEvaluation(*ev, out / "evaluation", head, s, &explorer.parameters());
+  } else {
+    json j = head;
+    j["skipped"] = skipped;
+    j["parameters"] = explorer.parameters().toJson();
+    fs::create_directories(out / "evaluation");
+    writeTextAtomically(out / "evaluation" / "summary.json", j.dump(2) + "\n");
+  }
 }
 
 }  // namespace travex::robot

@@ -149,3 +149,23 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
 }
 
 }  // namespace
+
+TEST_F(ExploreCommand, ARunThatMapsNothingStillSucceedsAndSaysWhyItsEvaluationIsSkipped) {
+  // localization_noise is in range at 100 m, and throws every point off the world: the map has no
+  // known cell. The exploration ends (no goal can be pursued); its evaluation has nothing to
+  // compare. That used to fail the run with exit 2 after map/, model/ and figures/ were written.
+  const fs::path out = dir_ / "lost";
+  std::string err;
+  ASSERT_EQ(travex("explore --world '" + kTiny.string() +
+                       "' --max-time 60 --set localization_noise=100 --out '" + out.string() + "'",
+                   dir_ / "l", &err),
+            0)
+      << err;
+  const json summary = readJson(out / "summary.json");
+  EXPECT_FALSE(summary.at("finished").get<bool>());
+  const json ev = readJson(out / "evaluation" / "summary.json");
+  ASSERT_TRUE(ev.contains("skipped")) << ev.dump();
+  EXPECT_NE(ev["skipped"].get<std::string>().find("no known cell"), std::string::npos)
+      << ev.dump();
+  EXPECT_FALSE(ev.contains("cost"));
+}
