@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/mapping/Mapper.hpp"
 #include "travex/perception/CloudInputs.hpp"
 #include "travex/perception/NoiseModel.hpp"
@@ -12,15 +13,7 @@ namespace travex::mapping {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& params,
                          const CloudGridOptions& options) {
@@ -58,11 +51,12 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
     const Eigen::AlignedBox2d data = xy;
     xy = xy.intersection(*options.bounds);
     if (xy.isEmpty())
-      throw InvalidConfig("--bounds: no input point lies inside " + fmt(options.bounds->min().x()) +
-                          "," + fmt(options.bounds->min().y()) + "," +
-                          fmt(options.bounds->max().x()) + "," + fmt(options.bounds->max().y()) +
-                          " (the inputs span x " + fmt(data.min().x()) + "…" + fmt(data.max().x()) +
-                          ", y " + fmt(data.min().y()) + "…" + fmt(data.max().y()) + ")");
+      throw InvalidConfig(
+          "--bounds: no input point lies inside " + formatNumber(options.bounds->min().x()) + "," +
+          formatNumber(options.bounds->min().y()) + "," + formatNumber(options.bounds->max().x()) +
+          "," + formatNumber(options.bounds->max().y()) + " (the inputs span x " +
+          formatNumber(data.min().x()) + "…" + formatNumber(data.max().x()) + ", y " +
+          formatNumber(data.min().y()) + "…" + formatNumber(data.max().y()) + ")");
   }
   const Position2 lattice = options.lattice_origin ? *options.lattice_origin : Position2::Zero();
   const double ix0 = std::floor((xy.min().x() - lattice.x()) / res);
@@ -71,8 +65,9 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
   const double iy1 = std::floor((xy.max().y() - lattice.y()) / res);
   const double w = ix1 - ix0 + 1.0, h = iy1 - iy0 + 1.0;
   if (w * h > options.max_cells)
-    throw InvalidConfig("--max-cells: the grid would have " + fmt(w) + " x " + fmt(h) + " = " +
-                        fmt(w * h) + " cells, more than " + fmt(options.max_cells) +
+    throw InvalidConfig("--max-cells: the grid would have " + formatNumber(w) + " x " +
+                        formatNumber(h) + " = " + formatNumber(w * h) + " cells, more than " +
+                        formatNumber(options.max_cells) +
                         "; use a larger --resolution or --bounds");
   GridGeometry g;
   g.resolution = res;

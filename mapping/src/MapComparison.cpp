@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/mapping/Legend.hpp"
 #include "travex/mapping/Render.hpp"
 
@@ -17,12 +18,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 bool hasColor(const Layer& r, const Layer& g, const Layer& b) {
   return r.size() > 0 && g.size() > 0 && b.size() > 0;
@@ -43,8 +38,8 @@ Eigen::AlignedBox2d knownBox(const Layer& layer, const GridGeometry& g) {
 }
 
 std::string describe(const Eigen::AlignedBox2d& b) {
-  return "x " + fmt(b.min().x()) + "…" + fmt(b.max().x()) + ", y " + fmt(b.min().y()) + "…" +
-         fmt(b.max().y());
+  return "x " + formatNumber(b.min().x()) + "…" + formatNumber(b.max().x()) + ", y " +
+         formatNumber(b.min().y()) + "…" + formatNumber(b.max().y());
 }
 
 /// Eqs. 7–9 on a layer with unknown cells: 1 where the step to a known 8-neighbour exceeds
@@ -252,9 +247,9 @@ MapComparison compareMaps(const MapLayers& map, const ReferenceLayers& ref,
   const double ky1 =
       std::max<double>(mg.height, std::ceil((ref_box.max().y() - mg.origin.y()) / d - 1e-9));
   if ((kx1 - kx0) * (ky1 - ky0) > options.max_cells)
-    throw InvalidInput(ref.name + ": comparing needs a grid of " + fmt(kx1 - kx0) + " x " +
-                       fmt(ky1 - ky0) + " cells at the map's " + fmt(d) +
-                       " m, more than the limit of " + fmt(options.max_cells));
+    throw InvalidInput(ref.name + ": comparing needs a grid of " + formatNumber(kx1 - kx0) + " x " +
+                       formatNumber(ky1 - ky0) + " cells at the map's " + formatNumber(d) +
+                       " m, more than the limit of " + formatNumber(options.max_cells));
   MapComparison c;
   c.map_geometry = mg;
   c.reference_resolution = ref.geometry.resolution;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/learning/DescriptorTable.hpp"
 #include "travex/perception/NoiseModel.hpp"
 #include "travex/planning/Footprint.hpp"
@@ -663,7 +664,7 @@ bool Explorer::step() {
     return false;
   }
   if (sim_.now() - last_progress_ > options_.no_progress_timeout) {
-    end(false, "robot made no progress for " + std::to_string(options_.no_progress_timeout) + " s");
+    end(false, "robot made no progress for " + formatNumber(options_.no_progress_timeout) + " s");
     return false;
   }
   return true;

@@ -17,6 +17,7 @@
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/planning/Footprint.hpp"
 
 namespace travex::robot {
@@ -177,12 +178,6 @@ cv::Mat readImage(const fs::path& file) {
   cv::Mat m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw InvalidInput(file.string() + ": cannot decode image");
   return m;
-}
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << std::setprecision(12) << v;
-  return s.str();
 }
 
 std::string flowYaml(const YAML::Node& n) {
@@ -369,18 +364,21 @@ WorldSpec parseSpec(const YamlCtx& ctx, const YAML::Node& y) {
 /// Value checks shared by load() and create().
 void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   if (s.name.empty()) ctx.fail("'name' must not be empty");
-  if (!(s.resolution > 0)) ctx.fail("'resolution' must be > 0, got " + fmt(s.resolution));
+  if (!(s.resolution > 0))
+    ctx.fail("'resolution' must be > 0, got " + formatNumber(s.resolution, 12));
   if (!(s.elevation_scale > 0))
-    ctx.fail("'elevation_scale' must be > 0, got " + fmt(s.elevation_scale));
+    ctx.fail("'elevation_scale' must be > 0, got " + formatNumber(s.elevation_scale, 12));
   if (s.gaits.empty()) ctx.fail("'gaits' must be a non-empty list");
   std::set<std::string> names;
   for (const Gait& g : s.gaits) {
     if (g.name.empty()) ctx.fail("a gait has an empty name");
     if (!names.insert(g.name).second) ctx.fail("gait '" + g.name + "' is declared twice");
     if (!(g.max_speed > 0) || !std::isfinite(g.max_speed))
-      ctx.fail("gait '" + g.name + "': max_speed must be > 0, got " + fmt(g.max_speed));
+      ctx.fail("gait '" + g.name + "': max_speed must be > 0, got " +
+               formatNumber(g.max_speed, 12));
     if (!(g.turn_rate > 0) || !std::isfinite(g.turn_rate))
-      ctx.fail("gait '" + g.name + "': turn_rate must be > 0, got " + fmt(g.turn_rate));
+      ctx.fail("gait '" + g.name + "': turn_rate must be > 0, got " +
+               formatNumber(g.turn_rate, 12));
   }
   if (s.terrains.empty()) ctx.fail("'terrains' must be a non-empty list");
   std::set<int> ids;
@@ -394,25 +392,29 @@ void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
     for (std::size_t g = 0; g < t.speed.size(); ++g)
       if (!(t.speed[g] >= 0.0 && t.speed[g] <= 1.0))
         ctx.fail("terrain '" + t.name + "': speed for gait '" + s.gaits[g].name +
-                 "' = " + fmt(t.speed[g]) + " is not a fraction in [0, 1]");
+                 "' = " + formatNumber(t.speed[g], 12) + " is not a fraction in [0, 1]");
   }
   if (!(s.speed_noise >= 0.0 && s.speed_noise < 1.0 / 3.0))
-    ctx.fail("'speed_noise' = " + fmt(s.speed_noise) +
+    ctx.fail("'speed_noise' = " + formatNumber(s.speed_noise, 12) +
              " must be in [0, 1/3) (the clamped factor 1 - 3 sigma must stay positive)");
   if (!(s.robot.footprint_radius >= 0) || !std::isfinite(s.robot.footprint_radius))
-    ctx.fail("'robot.footprint_radius' must be >= 0, got " + fmt(s.robot.footprint_radius));
+    ctx.fail("'robot.footprint_radius' must be >= 0, got " +
+             formatNumber(s.robot.footprint_radius, 12));
   const SensorSpec& se = s.robot.sensor;
-  if (!(se.range > 0)) ctx.fail("'robot.sensor.range' must be > 0, got " + fmt(se.range));
-  if (!(se.rate_hz > 0)) ctx.fail("'robot.sensor.rate_hz' must be > 0, got " + fmt(se.rate_hz));
+  if (!(se.range > 0))
+    ctx.fail("'robot.sensor.range' must be > 0, got " + formatNumber(se.range, 12));
+  if (!(se.rate_hz > 0))
+    ctx.fail("'robot.sensor.rate_hz' must be > 0, got " + formatNumber(se.rate_hz, 12));
   if (se.type == SensorType::Pinhole) {
     if (!(se.hfov_deg > 0 && se.hfov_deg < 180))
-      ctx.fail("'robot.sensor.hfov_deg' must be in (0, 180), got " + fmt(se.hfov_deg));
+      ctx.fail("'robot.sensor.hfov_deg' must be in (0, 180), got " + formatNumber(se.hfov_deg, 12));
     if (!(se.vfov_deg > 0 && se.vfov_deg < 180))
-      ctx.fail("'robot.sensor.vfov_deg' must be in (0, 180), got " + fmt(se.vfov_deg));
+      ctx.fail("'robot.sensor.vfov_deg' must be in (0, 180), got " + formatNumber(se.vfov_deg, 12));
     if (se.width < 1 || se.height < 1 || se.width > 8192 || se.height > 8192)
       ctx.fail("'robot.sensor.width' and 'height' must be in 1..8192");
     if (!(se.pitch_deg > -90 && se.pitch_deg < 90))
-      ctx.fail("'robot.sensor.pitch_deg' must be in (-90, 90), got " + fmt(se.pitch_deg));
+      ctx.fail("'robot.sensor.pitch_deg' must be in (-90, 90), got " +
+               formatNumber(se.pitch_deg, 12));
   }
   if (se.depth_noise && (se.depth_noise->a < 0 || se.depth_noise->b < 0))
     ctx.fail("'robot.sensor.depth_noise' a and b must be >= 0");
@@ -600,16 +602,18 @@ void World::finish(const std::string& source, std::optional<double> obstacle_rou
       }
     if (!best_cell)
       ctx.fail("the world has no valid robot position (footprint radius " +
-               fmt(spec_.robot.footprint_radius) + " m)");
+               formatNumber(spec_.robot.footprint_radius, 12) + " m)");
     spec_.start = Pose2{geometry_.center(*best_cell), 0.0};
   }
   auto checkPoint = [&](const std::string& what, const Position2& q) {
     if (!geometry_.cellAt(q))
-      ctx.fail(what + " (" + fmt(q.x()) + ", " + fmt(q.y()) + ") lies outside the images");
+      ctx.fail(what + " (" + formatNumber(q.x(), 12) + ", " + formatNumber(q.y(), 12) +
+               ") lies outside the images");
     if (!isValidRobotPosition(q))
-      ctx.fail(what + " (" + fmt(q.x()) + ", " + fmt(q.y()) +
+      ctx.fail(what + " (" + formatNumber(q.x(), 12) + ", " + formatNumber(q.y(), 12) +
                ") is not a valid robot position: its footprint (radius " +
-               fmt(spec_.robot.footprint_radius) + " m) overlaps an obstacle or the image edge");
+               formatNumber(spec_.robot.footprint_radius, 12) +
+               " m) overlaps an obstacle or the image edge");
   };
   if (spec_.has_start) checkPoint("start", spec_.start.position);
   for (const Tour& t : spec_.tours)
@@ -694,9 +698,10 @@ void World::save(const fs::path& dir) const {
           std::round((elevation_(ix, iy) - spec_.elevation_offset) / spec_.elevation_scale);
       if (v < 0 || v > 65535)
         throw InvalidInput((dir / spec_.elevation_image).string() + ": elevation " +
-                           fmt(elevation_(ix, iy)) + " m does not fit 16 bits with offset " +
-                           fmt(spec_.elevation_offset) + " and scale " +
-                           fmt(spec_.elevation_scale));
+                           formatNumber(elevation_(ix, iy), 12) +
+                           " m does not fit 16 bits with offset " +
+                           formatNumber(spec_.elevation_offset, 12) + " and scale " +
+                           formatNumber(spec_.elevation_scale, 12));
       elev.at<std::uint16_t>(r, ix) = static_cast<std::uint16_t>(v);
       terr.at<std::uint8_t>(r, ix) = static_cast<std::uint8_t>(terrain_ids_(ix, iy));
     }
@@ -714,47 +719,54 @@ void World::save(const fs::path& dir) const {
   const SensorSpec& se = spec_.robot.sensor;
   y << "# travex world (shared/docs/world-format.md)\n";
   y << "name: " << spec_.name << "\n";
-  y << "resolution: " << fmt(spec_.resolution) << "\n";
-  y << "origin: [" << fmt(spec_.origin.x()) << ", " << fmt(spec_.origin.y()) << "]\n";
-  y << "elevation_scale: " << fmt(spec_.elevation_scale) << "\n";
-  y << "elevation_offset: " << fmt(spec_.elevation_offset) << "\n";
+  y << "resolution: " << formatNumber(spec_.resolution, 12) << "\n";
+  y << "origin: [" << formatNumber(spec_.origin.x(), 12) << ", "
+    << formatNumber(spec_.origin.y(), 12) << "]\n";
+  y << "elevation_scale: " << formatNumber(spec_.elevation_scale, 12) << "\n";
+  y << "elevation_offset: " << formatNumber(spec_.elevation_offset, 12) << "\n";
   if (spec_.color_image != "color.png" || spec_.elevation_image != "elevation.png" ||
       spec_.terrain_image != "terrain.png")
     y << "images: {color: " << spec_.color_image << ", elevation: " << spec_.elevation_image
       << ", terrain: " << spec_.terrain_image << "}\n";
   y << "gaits:\n";
   for (const Gait& g : spec_.gaits) {
-    y << "  - {name: " << g.name << ", max_speed: " << fmt(g.max_speed);
-    if (g.cycle) y << ", cycle: " << fmt(*g.cycle);
-    if (g.step_height) y << ", step_height: " << fmt(*g.step_height);
-    y << ", turn_rate: " << fmt(g.turn_rate) << "}\n";
+    y << "  - {name: " << g.name << ", max_speed: " << formatNumber(g.max_speed, 12);
+    if (g.cycle) y << ", cycle: " << formatNumber(*g.cycle, 12);
+    if (g.step_height) y << ", step_height: " << formatNumber(*g.step_height, 12);
+    y << ", turn_rate: " << formatNumber(g.turn_rate, 12) << "}\n";
   }
   y << "terrains:\n";
   for (const TerrainType& t : spec_.terrains) {
     y << "  - {id: " << t.id << ", name: " << t.name << ", speed: {";
     for (std::size_t g = 0; g < t.speed.size(); ++g)
-      y << (g ? ", " : "") << spec_.gaits[g].name << ": " << fmt(t.speed[g]);
+      y << (g ? ", " : "") << spec_.gaits[g].name << ": " << formatNumber(t.speed[g], 12);
     y << "}}\n";
   }
-  y << "speed_noise: " << fmt(spec_.speed_noise) << "\n";
-  y << "robot:\n  footprint_radius: " << fmt(spec_.robot.footprint_radius) << "\n  sensor:\n";
+  y << "speed_noise: " << formatNumber(spec_.speed_noise, 12) << "\n";
+  y << "robot:\n  footprint_radius: " << formatNumber(spec_.robot.footprint_radius, 12)
+    << "\n  sensor:\n";
   y << "    type: " << (se.type == SensorType::Pinhole ? "pinhole" : "ring") << "\n";
-  y << "    range: " << fmt(se.range) << "\n    rate_hz: " << fmt(se.rate_hz) << "\n";
-  y << "    mount_height: " << fmt(se.mount_height) << "\n";
+  y << "    range: " << formatNumber(se.range, 12)
+    << "\n    rate_hz: " << formatNumber(se.rate_hz, 12) << "\n";
+  y << "    mount_height: " << formatNumber(se.mount_height, 12) << "\n";
   if (se.type == SensorType::Pinhole) {
-    y << "    hfov_deg: " << fmt(se.hfov_deg) << "\n    vfov_deg: " << fmt(se.vfov_deg) << "\n";
+    y << "    hfov_deg: " << formatNumber(se.hfov_deg, 12)
+      << "\n    vfov_deg: " << formatNumber(se.vfov_deg, 12) << "\n";
     y << "    width: " << se.width << "\n    height: " << se.height << "\n";
-    y << "    pitch_deg: " << fmt(se.pitch_deg) << "\n";
+    y << "    pitch_deg: " << formatNumber(se.pitch_deg, 12) << "\n";
   }
   if (se.depth_noise)
-    y << "    depth_noise: {a: " << fmt(se.depth_noise->a) << ", b: " << fmt(se.depth_noise->b)
-      << ", c: " << fmt(se.depth_noise->c) << "}\n";
+    y << "    depth_noise: {a: " << formatNumber(se.depth_noise->a, 12)
+      << ", b: " << formatNumber(se.depth_noise->b, 12)
+      << ", c: " << formatNumber(se.depth_noise->c, 12) << "}\n";
   if (spec_.has_start)
-    y << "start: {x: " << fmt(spec_.start.position.x()) << ", y: " << fmt(spec_.start.position.y())
-      << ", yaw: " << fmt(spec_.start.yaw) << "}\n";
+    y << "start: {x: " << formatNumber(spec_.start.position.x(), 12)
+      << ", y: " << formatNumber(spec_.start.position.y(), 12)
+      << ", yaw: " << formatNumber(spec_.start.yaw, 12) << "}\n";
   if (spec_.has_bounds)
-    y << "bounds: [" << fmt(spec_.bounds.xmin) << ", " << fmt(spec_.bounds.ymin) << ", "
-      << fmt(spec_.bounds.xmax) << ", " << fmt(spec_.bounds.ymax) << "]\n";
+    y << "bounds: [" << formatNumber(spec_.bounds.xmin, 12) << ", "
+      << formatNumber(spec_.bounds.ymin, 12) << ", " << formatNumber(spec_.bounds.xmax, 12) << ", "
+      << formatNumber(spec_.bounds.ymax, 12) << "]\n";
   y << "profile: " << spec_.profile << "\n";
   if (spec_.parameters && !spec_.parameters.IsNull())
     y << "parameters: " << flowYaml(spec_.parameters) << "\n";
@@ -763,7 +775,8 @@ void World::save(const fs::path& dir) const {
     for (const Tour& t : spec_.tours) {
       y << "  " << t.name << ": [";
       for (std::size_t i = 0; i < t.points.size(); ++i)
-        y << (i ? ", " : "") << "[" << fmt(t.points[i].x()) << ", " << fmt(t.points[i].y()) << "]";
+        y << (i ? ", " : "") << "[" << formatNumber(t.points[i].x(), 12) << ", "
+          << formatNumber(t.points[i].y(), 12) << "]";
       y << "]\n";
     }
   }

@@ -15,6 +15,7 @@
 #include "Command.hpp"
 #include "Common.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/mapping/GridIO.hpp"
 #include "travex/mapping/MapExport.hpp"
 #include "travex/mapping/Mapper.hpp"
@@ -32,12 +33,6 @@ using nlohmann::json;
 
 /// OctoMap keys are 16-bit: coordinates must stay within ±32768 voxels of the origin.
 constexpr double kOctreeHalfVoxels = 32000.0;
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 class MapCommand : public Command {
  public:
@@ -78,7 +73,7 @@ class MapCommand : public Command {
     if (cell_size_) {
       if (!(std::isfinite(*cell_size_) && *cell_size_ > 0.0))
         throw InvalidConfig("--cell-size: must be a positive number of metres, got " +
-                            fmt(*cell_size_));
+                            formatNumber(*cell_size_));
       params.set("cell_size", *cell_size_, "--cell-size");
     }
     const double res = params.get("cell_size");
@@ -95,7 +90,7 @@ class MapCommand : public Command {
     if (max_range_) {
       if (!(std::isfinite(*max_range_) && *max_range_ > 0.0))
         throw InvalidConfig("--max-range: must be a positive number of metres, got " +
-                            fmt(*max_range_));
+                            formatNumber(*max_range_));
       in.filter.max_range = *max_range_;
     }
     std::optional<Eigen::AlignedBox2d> bounds;
@@ -235,7 +230,7 @@ class MapCommand : public Command {
     Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3)
       throw InvalidConfig("--pose: quaternion qw,qx,qy,qz must have unit norm, has " +
-                          fmt(q.norm()));
+                          formatNumber(q.norm()));
     Eigen::Affine3d T = Eigen::Affine3d::Identity();
     T.linear() = q.normalized().toRotationMatrix();
     T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
@@ -251,17 +246,18 @@ class MapCommand : public Command {
       xy = xy.intersection(*crop);
       if (xy.isEmpty())
         throw InvalidConfig("--bounds: no input point lies inside " + *bounds_ +
-                            " (the inputs span x " + fmt(points.min().x()) + "…" +
-                            fmt(points.max().x()) + ", y " + fmt(points.min().y()) + "…" +
-                            fmt(points.max().y()) + " in the map frame)");
+                            " (the inputs span x " + formatNumber(points.min().x()) + "…" +
+                            formatNumber(points.max().x()) + ", y " +
+                            formatNumber(points.min().y()) + "…" + formatNumber(points.max().y()) +
+                            " in the map frame)");
     }
     const double ix0 = std::floor(xy.min().x() / res), iy0 = std::floor(xy.min().y() / res);
     const double ix1 = std::floor(xy.max().x() / res), iy1 = std::floor(xy.max().y() / res);
     const double w = ix1 - ix0 + 1.0, h = iy1 - iy0 + 1.0;
     if (w * h > max_cells_)
-      throw InvalidConfig("--max-cells: the grid would have " + fmt(w) + " x " + fmt(h) + " = " +
-                          fmt(w * h) + " cells, more than " + fmt(max_cells_) +
-                          "; use a larger --cell-size or --bounds");
+      throw InvalidConfig("--max-cells: the grid would have " + formatNumber(w) + " x " +
+                          formatNumber(h) + " = " + formatNumber(w * h) + " cells, more than " +
+                          formatNumber(max_cells_) + "; use a larger --cell-size or --bounds");
     GridGeometry g;
     g.resolution = res;
     g.origin = Position2(ix0 * res, iy0 * res);
@@ -275,9 +271,9 @@ class MapCommand : public Command {
                                const std::string& remedy) {
     const double extent = std::max(b.min().cwiseAbs().maxCoeff(), b.max().cwiseAbs().maxCoeff());
     if (extent > kOctreeHalfVoxels * res)
-      throw InvalidConfig("--cell-size: " + what + fmt(extent) +
+      throw InvalidConfig("--cell-size: " + what + formatNumber(extent) +
                           " m from the map origin, beyond the octree's ±" +
-                          fmt(kOctreeHalfVoxels * res) + " m at " + fmt(res) +
+                          formatNumber(kOctreeHalfVoxels * res) + " m at " + formatNumber(res) +
                           " m cells; use a larger --cell-size or " + remedy);
   }
 

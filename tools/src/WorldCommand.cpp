@@ -15,6 +15,7 @@
 #include "Common.hpp"
 #include "PoseFlag.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/mapping/CloudGrid.hpp"
 #include "travex/perception/CloudSource.hpp"
 #include "travex/robot/TerrainRules.hpp"
@@ -25,12 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 class WorldCommand : public Command {
  public:
@@ -73,7 +68,7 @@ class WorldCommand : public Command {
     if (resolution_) {
       if (!(std::isfinite(*resolution_) && *resolution_ > 0.0))
         throw InvalidConfig("--resolution: must be a positive number of metres, got " +
-                            fmt(*resolution_));
+                            formatNumber(*resolution_));
       params.set("cell_size", *resolution_, "--resolution");
     }
     if (!(std::isfinite(fill_distance_) && fill_distance_ >= 0.0))
