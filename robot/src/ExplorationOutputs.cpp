@@ -38,6 +38,12 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   const int s = fig::defaultScale(g);
   auto& models = explorer.models();
   const double c_max = explorer.parameters().get("cost_max");
+  // The spatial information gain of the last identification (Eq. 11); a run that ended before
+  // the first one (0.33 Hz, Table 4) has none, which the map and the figure show as unknown.
+  const Layer& last_gain = explorer.spatialGoals().informationGain();
+  const Layer spatial_gain = last_gain.rows() == g.width && last_gain.cols() == g.height
+                                 ? last_gain
+                                 : g.makeLayer(std::numeric_limits<float>::quiet_NaN());
 
   // model/: what `travex tour --model` loads, and the full cost models.
   const NavigationModel nav = navigationModel(explorer);
@@ -47,8 +53,7 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   // map/: the final map laid out as `travex map` writes it (octree, grid/, renderings).
   const fs::path map_dir = out / "map";
   explorer.octree().write(map_dir / "octomap.ot");
-  std::vector<std::pair<std::string, const Layer*>> extra{
-      {"information_gain", &explorer.spatialGoals().informationGain()}};
+  std::vector<std::pair<std::string, const Layer*>> extra{{"information_gain", &spatial_gain}};
   mapping::saveGrid(grid, map_dir / "grid", Eigen::Vector3d::Zero(), "map", extra);
   mapping::writeGridPngs(grid, map_dir, explorer.parameters().get("obstacle_roughness"), s);
   {
@@ -116,7 +121,7 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
                                 {"Selected gait: cheapest predicted cost (Eq. 13)", {}, sw}));
   }
   {
-    const Layer& gain = explorer.spatialGoals().informationGain();
+    const Layer& gain = spatial_gain;
     fig::writePng(f / "information_gain.png",
                   fig::annotate(fig::upscale(fig::colorize(gain), s),
                                 {"Spatial information gain I_model of the last update (Eq. 11)",

@@ -165,7 +165,25 @@ TEST_F(ExploreCommand, ARunThatMapsNothingStillSucceedsAndSaysWhyItsEvaluationIs
   EXPECT_FALSE(summary.at("finished").get<bool>());
   const json ev = readJson(out / "evaluation" / "summary.json");
   ASSERT_TRUE(ev.contains("skipped")) << ev.dump();
-  EXPECT_NE(ev["skipped"].get<std::string>().find("no known cell"), std::string::npos)
-      << ev.dump();
+  EXPECT_NE(ev["skipped"].get<std::string>().find("no known cell"), std::string::npos) << ev.dump();
   EXPECT_FALSE(ev.contains("cost"));
+}
+
+TEST_F(ExploreCommand, ARunThatEndsBeforeItsFirstSpatialUpdateWritesItsMap) {
+  // no_progress_timeout = 1 s ends the run before the first spatial goal identification (0.33 Hz),
+  // so there is no information gain layer yet. Saving the map used to refuse it as an extra
+  // layer of the wrong size (exit 2, no summary.json).
+  const fs::path out = dir_ / "short";
+  std::string err;
+  ASSERT_EQ(travex("explore --world '" + kTiny.string() + "' --set no_progress_timeout=1 --out '" +
+                       out.string() + "'",
+                   dir_ / "l", &err),
+            0)
+      << err;
+  const json summary = readJson(out / "summary.json");
+  EXPECT_FALSE(summary.at("finished").get<bool>());
+  EXPECT_NE(summary.at("reason").get<std::string>().find("no progress for 1 s"), std::string::npos)
+      << summary.dump();
+  EXPECT_TRUE(fs::exists(out / "map" / "grid" / "grid.tif"));
+  EXPECT_TRUE(fs::exists(out / "figures" / "information_gain.png"));
 }
