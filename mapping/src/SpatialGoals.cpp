@@ -413,9 +413,17 @@ std::size_t SpatialGoals::paddedIndex(int X, int Y) const {
          static_cast<std::size_t>(X / stride_);
 }
 
+double SpatialGoals::radiusCells(const GridGeometry& g) const {
+  // r_sensor in cells, at most the grid's diagonal (plus a margin): every cell of δ(r_sensor, ν)
+  // that can count lies in the grid, so a longer radius sees the same cells, while the padding
+  // below grows with its square (sensor_range = 1e4 m once asked for 10^11 floats).
+  return std::min(options_.sensor_range / g.resolution,
+                  std::hypot(static_cast<double>(g.width), static_cast<double>(g.height)) + 2.0);
+}
+
 void SpatialGoals::preparePadded(const ElevationGrid& grid, const Layer& cell_gain, int stride) {
   const auto& g = grid.geometry();
-  const double radius_cells = options_.sensor_range / g.resolution;
+  const double radius_cells = radiusCells(g);
   stride_ = std::max(stride, 1);
   pad_ = (static_cast<int>(std::ceil(radius_cells)) + 2 + stride_ - 1) / stride_ * stride_;
   padded_height_ = g.height + 2 * pad_;
@@ -492,7 +500,7 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
   visible_count_ = Layer::Zero(w, hgt);
   const int s = std::max(options_.gain_stride, 1);
   preparePadded(grid, cell_gain, s);
-  const double radius_cells = options_.sensor_range / g.resolution;
+  const double radius_cells = radiusCells(g);
 
   // Only candidates within r_sensor (plus the lattice spacing) of a counting cell gain anything.
   cv::Mat counting(hgt, w, CV_8U);

@@ -160,6 +160,29 @@ TEST(SpatialGoals, ModelGainSumsEveryUnknownCellInRangeOnOpenGround) {
   EXPECT_NEAR(goals.informationGain()(20, 20), expected, 1e-3 * expected);
 }
 
+TEST(SpatialGoals, ASensorRangeBeyondTheGridSeesTheWholeGrid) {
+  // sensor_range is valid up to 10^4 m. Every counting cell lies in the grid, so a range beyond
+  // its diagonal sees what the diagonal sees; the padding used to grow with the range's square
+  // (std::bad_alloc at 10^4 m).
+  const GridGeometry g{0.1, Position2::Zero(), 41, 41};
+  const auto grid = makeGrid(g, [](int ix, int iy) {
+    return std::abs(ix - 20) <= 2 && std::abs(iy - 20) <= 2 ? 0.0 : NAN;
+  });
+  SpatialGoalOptions opt;
+  opt.sensor_range = 1e4;
+  SpatialGoals far(opt);
+  far.identify(grid, onlyCandidate(g, 20, 20), kNoBounds);
+  opt.sensor_range = 6.0;  // the grid's half-diagonal is 2.9 m: every cell is in range
+  SpatialGoals near(opt);
+  near.identify(grid, onlyCandidate(g, 20, 20), kNoBounds);
+  double all = 0.0;
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) all += near.cellGain()(ix, iy);
+  EXPECT_GT(all, 1000.0);
+  EXPECT_NEAR(near.informationGain()(20, 20), all, 1e-3 * all);
+  EXPECT_EQ(far.informationGain()(20, 20), near.informationGain()(20, 20));
+}
+
 TEST(SpatialGoals, OcclusionBehindAWallIsNotCounted) {
   // Flat ground ix ≤ 9, a 1 m wall (taller than the 0.3 m camera) at ix = 10..11 across the whole
   // grid, unknown beyond; an unknown hole in front of the wall at (5..6, 12..13).

@@ -179,6 +179,8 @@ class SpatialGoals {
                       const std::function<void(const CellIndex&, float, bool)>& visit);
   void prepareRays(double radius_cells, double resolution);
   void preparePadded(const ElevationGrid& grid, const Layer& cell_gain, int stride);
+  /// r_sensor in cells, bounded by the grid's diagonal.
+  [[nodiscard]] double radiusCells(const GridGeometry& g) const;
   /// Index of padded cell (X, Y) in the layout of `stride` column-decimated copies: copy X mod s
   /// holds the columns X ≡ (X mod s), so s-spaced sensing cells are adjacent SIMD lanes.
   [[nodiscard]] std::size_t paddedIndex(int X, int Y) const;
