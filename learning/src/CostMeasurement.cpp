@@ -5,6 +5,7 @@
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/core/Parameters.hpp"
 
 namespace travex::learning {
@@ -69,8 +70,8 @@ std::optional<CostObservation> CostMeasurement::addSample(const CostSample& samp
   if (sample.accumulated_cost && !std::isfinite(*sample.accumulated_cost))
     throw InvalidInput("cost measurement: accumulated cost is not finite");
   if (has_last_ && sample.time < last_time_)
-    throw InvalidInput("cost measurement: sample time " + std::to_string(sample.time) +
-                       " s is earlier than the previous " + std::to_string(last_time_) + " s");
+    throw InvalidInput("cost measurement: sample time " + formatNumber(sample.time) +
+                       " s is earlier than the previous " + formatNumber(last_time_) + " s");
   const double cost_value = sample.accumulated_cost ? *sample.accumulated_cost : sample.time;
   if (!has_last_) {
     has_last_ = true;

@@ -9,6 +9,7 @@
 #include "ArrayFile.hpp"
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::learning {
 
@@ -306,7 +307,7 @@ CostModelSet::CostModelSet(std::vector<std::string> gait_names, const GridGeomet
     if (!prior_means.empty()) {
       if (!(prior_means[g] > 0.0) || !std::isfinite(prior_means[g]))
         throw InvalidConfig("cost models: gait '" + names_[g] + "' has prior mean " +
-                            std::to_string(prior_means[g]) + "; it must be positive");
+                            formatNumber(prior_means[g]) + "; it must be positive");
       o.gp.prior_mean = prior_means[g];
     }
     models_.emplace_back(geometry, o, names_[g]);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/core/Parameters.hpp"
 
 namespace travex::learning {
@@ -31,7 +32,7 @@ CostStore::CostStore(const GridGeometry& geometry, Options options)
 bool CostStore::updateCell(const CellIndex& cell, double z) {
   if (!std::isfinite(z))
     throw InvalidInput("cost measurement at cell (" + std::to_string(cell.x()) + ", " +
-                       std::to_string(cell.y()) + "): z = " + std::to_string(z) + " is not finite");
+                       formatNumber(cell.y()) + "): z = " + formatNumber(z) + " is not finite");
   if (!geometry_.contains(cell)) return false;
   const int i = geometry_.linear(cell);
   const auto u = static_cast<std::size_t>(i);
@@ -56,7 +57,7 @@ bool CostStore::updateCell(const CellIndex& cell, double z) {
 int CostStore::insert(const CellIndex& cell, double z) {
   if (!std::isfinite(z))
     throw InvalidInput("cost measurement at cell (" + std::to_string(cell.x()) + ", " +
-                       std::to_string(cell.y()) + "): z = " + std::to_string(z) + " is not finite");
+                       formatNumber(cell.y()) + "): z = " + formatNumber(z) + " is not finite");
   if (!geometry_.contains(cell)) return 0;
   int updated = 0;
   for (int dy = -1; dy <= 1; ++dy)

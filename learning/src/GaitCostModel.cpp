@@ -8,6 +8,7 @@
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/core/Parameters.hpp"
 
 namespace travex::learning {
@@ -20,8 +21,8 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 std::string gridText(const GridGeometry& g) {
   return std::to_string(g.width) + "x" + std::to_string(g.height) + " cells of " +
-         std::to_string(g.resolution) + " m at (" + std::to_string(g.origin.x()) + ", " +
-         std::to_string(g.origin.y()) + ")";
+         formatNumber(g.resolution) + " m at (" + formatNumber(g.origin.x()) + ", " +
+         formatNumber(g.origin.y()) + ")";
 }
 
 }  // namespace

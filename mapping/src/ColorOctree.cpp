@@ -12,6 +12,7 @@
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::mapping {
 
@@ -43,7 +44,7 @@ struct ColorOctree::Impl {
 
 ColorOctree::ColorOctree(double resolution) {
   if (!(resolution > 0.0) || !std::isfinite(resolution))
-    throw InvalidConfig("octree resolution must be positive (got " + std::to_string(resolution) +
+    throw InvalidConfig("octree resolution must be positive (got " + formatNumber(resolution) +
                         " m)");
   impl_ = std::make_unique<Impl>(resolution);
 }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::mapping {
 
@@ -23,8 +24,8 @@ ElevationGridOptions ElevationGridOptions::fromParameters(const Parameters& p) {
   o.scanning_duration = p.get("scanning_duration");
   o.color_mode = p.getChoice("color_mode") == "mean" ? ColorMode::Mean : ColorMode::First;
   if (o.min_variance > o.max_variance)
-    throw InvalidConfig("parameter 'elevation_min_variance' = " + std::to_string(o.min_variance) +
-                        " exceeds 'elevation_max_variance' = " + std::to_string(o.max_variance));
+    throw InvalidConfig("parameter 'elevation_min_variance' = " + formatNumber(o.min_variance) +
+                        " exceeds 'elevation_max_variance' = " + formatNumber(o.max_variance));
   return o;
 }
 
@@ -33,7 +34,7 @@ ElevationGrid::ElevationGrid(const GridGeometry& geometry, const ElevationGridOp
   if (geometry.width <= 0 || geometry.height <= 0 || !(geometry.resolution > 0.0))
     throw InvalidConfig("grid: width, height and resolution must be positive (got " +
                         std::to_string(geometry.width) + " x " + std::to_string(geometry.height) +
-                        " cells of " + std::to_string(geometry.resolution) + " m)");
+                        " cells of " + formatNumber(geometry.resolution) + " m)");
   elevation_ = geometry.makeLayer();
   variance_ = geometry.makeLayer();
   color_r_ = geometry.makeLayer();

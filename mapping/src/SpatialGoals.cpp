@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::mapping {
 
@@ -731,10 +732,9 @@ std::vector<CellIndex> SpatialGoals::clusterRepresentatives(const Layer& gain, d
 std::vector<CellIndex> SpatialGoals::identify(const ElevationGrid& grid, const Layer& candidates,
                                               const std::array<double, 4>& bounds_xyxy) {
   if (bounds_xyxy[0] > bounds_xyxy[2] || bounds_xyxy[1] > bounds_xyxy[3])
-    throw InvalidConfig("bounds: xmin > xmax or ymin > ymax (" + std::to_string(bounds_xyxy[0]) +
-                        ", " + std::to_string(bounds_xyxy[1]) + ", " +
-                        std::to_string(bounds_xyxy[2]) + ", " + std::to_string(bounds_xyxy[3]) +
-                        ")");
+    throw InvalidConfig("bounds: xmin > xmax or ymin > ymax (" + formatNumber(bounds_xyxy[0]) +
+                        ", " + formatNumber(bounds_xyxy[1]) + ", " + formatNumber(bounds_xyxy[2]) +
+                        ", " + formatNumber(bounds_xyxy[3]) + ")");
   bounds_ = bounds_xyxy;
   // Decision: method-notes §3 drops informative patches under c_min_cells by clustering the
   // candidate cells, which works for a 2.5 m sensor; with the large scenario's 10 m ring, one

@@ -20,6 +20,7 @@
 #include <regex>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::perception {
 
@@ -353,7 +354,7 @@ struct BagReader::Impl {
     }
     if (const auto unit = first<std_msgs::Float32>(sensor + "/option/Depth Units/value")) {
       if (!(unit->data > 0.0f) || !std::isfinite(unit->data))
-        fail("depth units " + std::to_string(unit->data) + " is not a positive length");
+        fail("depth units " + formatNumber(unit->data) + " is not a positive length");
       // The unit is recorded as a float (0.001f = 0.0010000000475): take the shortest decimal
       // that round-trips to it, the value it was set from, so 3 m is 3.000 m, not 3.00000014.
       char text[32];

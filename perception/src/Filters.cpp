@@ -6,6 +6,7 @@
 
 #include "VoxelAccumulator.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::perception {
 
@@ -13,7 +14,7 @@ namespace detail {
 
 void VoxelAccumulator::reset(double leaf, bool with_color, bool with_intensity) {
   if (!(leaf > 0.0) || !std::isfinite(leaf))
-    throw InvalidConfig("voxel_size: leaf " + std::to_string(leaf) + " m must be positive");
+    throw InvalidConfig("voxel_size: leaf " + formatNumber(leaf) + " m must be positive");
   inv_leaf_ = 1.0 / leaf;
   with_color_ = with_color;
   with_intensity_ = with_intensity;
@@ -193,9 +194,9 @@ VoxelCloud voxelDownsample(const ColoredCloud& cloud, double leaf) {
     if (!p.allFinite()) continue;
     if (!acc.add(p, cloud.hasColor() ? &cloud.colors[i] : nullptr,
                  with_intensity ? &cloud.intensities[i] : nullptr))
-      throw InvalidConfig("voxel_size: leaf " + std::to_string(leaf) +
+      throw InvalidConfig("voxel_size: leaf " + formatNumber(leaf) +
                           " m is too small for coordinates of " +
-                          std::to_string(p.cwiseAbs().maxCoeff()) + " m");
+                          formatNumber(p.cwiseAbs().maxCoeff()) + " m");
   }
   VoxelCloud out;
   out.cloud.sensor_origin = cloud.sensor_origin;

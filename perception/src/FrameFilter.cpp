@@ -6,6 +6,7 @@
 
 #include "VoxelAccumulator.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::perception {
 
@@ -107,9 +108,9 @@ FilteredFrame FrameFilter::process(const ColoredCloud& cloud, const Eigen::Affin
     if (voxel_on) {
       if (!acc.add(pm, with_color ? &cloud.colors[i] : nullptr,
                    with_intensity ? &cloud.intensities[i] : nullptr))
-        throw InvalidConfig("voxel_size: leaf " + std::to_string(o.voxel_size) +
+        throw InvalidConfig("voxel_size: leaf " + formatNumber(o.voxel_size) +
                             " m is too small for coordinates of " +
-                            std::to_string(pm.cwiseAbs().maxCoeff()) + " m");
+                            formatNumber(pm.cwiseAbs().maxCoeff()) + " m");
     } else {
       out.points.push_back(pm);
       if (with_color) out.colors.push_back(cloud.colors[i]);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/planning/Footprint.hpp"
 
 namespace travex::planning {
@@ -63,13 +64,13 @@ CostMapOptions CostMapOptions::fromParameters(const Parameters& p) {
 void CostMapOptions::validate() const {
   if (!std::isfinite(robot_radius) || robot_radius < 0.0)
     throw InvalidConfig("robot_radius: must be finite and >= 0 m, got " +
-                        std::to_string(robot_radius));
+                        formatNumber(robot_radius));
   if (!std::isfinite(cost_loss) || cost_loss < 0.0)
-    throw InvalidConfig("cost_loss: must be finite and >= 0 1/m, got " + std::to_string(cost_loss));
+    throw InvalidConfig("cost_loss: must be finite and >= 0 1/m, got " + formatNumber(cost_loss));
   if (!std::isfinite(v_max) || v_max <= 0.0)
-    throw InvalidConfig("v_max: must be finite and > 0 m/s, got " + std::to_string(v_max));
+    throw InvalidConfig("v_max: must be finite and > 0 m/s, got " + formatNumber(v_max));
   if (!std::isfinite(cost_max) || cost_max <= 0.0)
-    throw InvalidConfig("cost_max: must be finite and > 0, got " + std::to_string(cost_max));
+    throw InvalidConfig("cost_max: must be finite and > 0, got " + formatNumber(cost_max));
 }
 
 double chamferDistance(int dx, int dy, double resolution) {
@@ -86,7 +87,7 @@ Layer coneDilation(const Layer& f, const GridGeometry& g, double slope) {
   checkSize(f, g, "coneDilation");
   if (!std::isfinite(slope) || slope < 0.0)
     throw InvalidConfig("cost_loss: cone slope must be finite and >= 0, got " +
-                        std::to_string(slope));
+                        formatNumber(slope));
   const int w = g.width, h = g.height, pad = 2, W = w + 2 * pad, H = h + 2 * pad;
   // Padded working copy, −inf = no value; the padding keeps the sweeps free of bounds checks.
   std::vector<float> a(static_cast<std::size_t>(W) * H, -kInf);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::planning {
 namespace {
@@ -15,10 +16,10 @@ namespace {
 void checkRadius(double radius_m, double resolution, const char* what) {
   if (!std::isfinite(radius_m) || radius_m < 0.0)
     throw InvalidConfig(std::string(what) + ": footprint radius must be finite and >= 0, got " +
-                        std::to_string(radius_m) + " m");
+                        formatNumber(radius_m) + " m");
   if (!std::isfinite(resolution) || resolution <= 0.0)
     throw InvalidConfig(std::string(what) + ": cell size must be > 0, got " +
-                        std::to_string(resolution) + " m");
+                        formatNumber(resolution) + " m");
 }
 
 void checkLayer(const Layer& layer, const GridGeometry& g, const char* what) {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::planning {
 
@@ -45,7 +46,7 @@ GoalSequence GoalSequencer::plan(const Eigen::Ref<const Eigen::MatrixXd>& D,
     for (int j = 0; j <= S; ++j)
       if (D(i, j) < 0.0)
         throw InvalidInput("goal sequencer: D(" + std::to_string(i) + ", " + std::to_string(j) +
-                           ") = " + std::to_string(D(i, j)) + " is a negative cost");
+                           ") = " + formatNumber(D(i, j)) + " is a negative cost");
   auto reachable = [&](int site) { return std::isfinite(D(0, site)); };
 
   GoalSequence out;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/core/Random.hpp"
 
 namespace travex::planning {
@@ -947,7 +948,7 @@ GtspSolution GtspSolver::solve(const GtspInstance& inst, const GtspSolverOptions
   if (o.iterations < 0)
     throw InvalidConfig("GTSP iterations must be ≥ 0, got " + std::to_string(o.iterations));
   if (!(o.time_limit_s >= 0.0))
-    throw InvalidConfig("GTSP time limit must be ≥ 0 s, got " + std::to_string(o.time_limit_s));
+    throw InvalidConfig("GTSP time limit must be ≥ 0 s, got " + formatNumber(o.time_limit_s));
   if (o.trials < 0) throw InvalidConfig("GTSP trials must be ≥ 0");
   if (!(o.removal_fraction > 0.0 && o.removal_fraction <= 1.0) || o.max_removal < 1)
     throw InvalidConfig("GTSP removal_fraction must be in (0, 1] and max_removal ≥ 1");

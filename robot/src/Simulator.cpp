@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::robot {
 
@@ -18,8 +19,8 @@ namespace {
 Pose2 checkedStart(const World& world, const std::optional<Pose2>& start) {
   const Pose2 s = start.value_or(world.start());
   if (!world.isValidRobotPosition(s.position))
-    throw InvalidInput("world " + world.name() + ": start (" + std::to_string(s.position.x()) +
-                       ", " + std::to_string(s.position.y()) + ") is not a valid robot position");
+    throw InvalidInput("world " + world.name() + ": start (" + formatNumber(s.position.x()) + ", " +
+                       formatNumber(s.position.y()) + ") is not a valid robot position");
   return s;
 }
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/learning/CostMeasurement.hpp"
 #include "travex/planning/CostMap.hpp"
 #include "travex/planning/Footprint.hpp"
@@ -297,7 +298,7 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
       reached = (g.cellOf(sim.pose().position) == target).all();
       if (sim.now() - t0 >= options.segment_timeout) {
         r.reason = "segment " + std::to_string(i) + ": not reached within " +
-                   std::to_string(options.segment_timeout) + " s";
+                   formatNumber(options.segment_timeout) + " s";
         break;
       }
     }

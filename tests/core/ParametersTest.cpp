@@ -27,6 +27,15 @@ TEST(Parameters, UnknownNameAndOutOfRangeAreErrorsNamingTheParameter) {
     EXPECT_NE(std::string(e.what()).find("no_such_thing"), std::string::npos);
   }
   try {
+    p.applyAssignment("sensor_range=-4");
+    FAIL();
+  } catch (const InvalidConfig& e) {
+    // The numbers as a person writes them, not std::to_string's "-4.000000".
+    EXPECT_NE(std::string(e.what()).find("'sensor_range' = -4 is out of range [0.01, 10000]"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
     p.applyAssignment("cell_size=-1");
     FAIL();
   } catch (const InvalidConfig& e) {

@@ -10,6 +10,7 @@
 #include "Command.hpp"
 #include "Common.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/planning/GtspSolver.hpp"
 
 namespace travex::tools {
@@ -43,7 +44,7 @@ class GtspCommand : public Command {
     if (time_opt_->count() > 0) {
       if (!(time_limit_ > 0.0) || !std::isfinite(time_limit_))
         throw InvalidConfig("--time-limit: must be a positive number of seconds, got " +
-                            std::to_string(time_limit_));
+                            formatNumber(time_limit_));
       o.time_limit_s = time_limit_;
     }
     if (iter_opt_->count() > 0) {

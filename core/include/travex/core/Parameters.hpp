@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex {
 
@@ -209,9 +210,9 @@ class Parameters {
   }
   static void check(const ParameterSpec& s, double v, const std::string& source) {
     if (!std::isfinite(v) || v < s.min || v > s.max)
-      throw InvalidConfig(source + ": parameter '" + s.name + "' = " + std::to_string(v) +
-                          " is out of range [" + std::to_string(s.min) + ", " +
-                          std::to_string(s.max) + "]");
+      throw InvalidConfig(source + ": parameter '" + s.name + "' = " + formatNumber(v) +
+                          " is out of range [" + formatNumber(s.min) + ", " + formatNumber(s.max) +
+                          "]");
     if (s.integer && std::abs(v - std::round(v)) > 1e-9)
       throw InvalidConfig(source + ": parameter '" + s.name + "' must be an integer");
   }
