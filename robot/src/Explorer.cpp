@@ -50,19 +50,26 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   return o;
 }
 
-namespace {
-
-GridGeometry mapGeometry(const World& world, double cell_size) {
+GridGeometry explorationGeometry(const World& world, double cell_size) {
   // The map covers the world's images at the map's own resolution (everything outside the
   // images is an obstacle that is never observed, world-format.md).
   const GridGeometry& w = world.geometry();
+  const double width = std::ceil(w.sizeX() / cell_size - 1e-9);
+  const double height = std::ceil(w.sizeY() / cell_size - 1e-9);
+  if (!(width * height <= kMaxExplorationCells))
+    throw InvalidConfig("parameter 'cell_size' = " + formatNumber(cell_size) +
+                        " m gives a map of " + formatNumber(width) + " x " + formatNumber(height) +
+                        " cells over world '" + world.name() + "', more than " +
+                        formatNumber(kMaxExplorationCells) + "; use a larger cell_size");
   GridGeometry g;
   g.resolution = cell_size;
   g.origin = w.origin;
-  g.width = static_cast<int>(std::ceil(w.sizeX() / cell_size - 1e-9));
-  g.height = static_cast<int>(std::ceil(w.sizeY() / cell_size - 1e-9));
+  g.width = static_cast<int>(width);
+  g.height = static_cast<int>(height);
   return g;
 }
+
+namespace {
 
 /// Height variance of each simulated return (method-notes §1): σ_p² = Σ_k R_zk² σ_k² with the
 /// sensor frame's optical axis taken along each point's own ray, so that the same model serves
@@ -127,7 +134,7 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
       params_(params),
       options_(options),
       seed_(seed),
-      geometry_(mapGeometry(*world_, params.get("cell_size"))),
+      geometry_(explorationGeometry(*world_, params.get("cell_size"))),
       sim_(world_, seed, SimulatorOptions::fromParameters(params)),
       controller_(sim_, Controller::Options::fromParameters(params)),
       grid_(geometry_, mapping::ElevationGridOptions::fromParameters(params)),

@@ -163,7 +163,9 @@ TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {
       {{"--world", kTiny.string(), "--max-time", "-5"}, "--max-time"},
       {{"--world", kTiny.string(), "--runs", "0"}, "--runs"},
       {{"--world", kTiny.string(), "--jobs", "0"}, "--jobs"},
-      {{"--world", kTiny.string(), "--seed", "18446744073709551615", "--runs", "2"}, "--seed"}};
+      {{"--world", kTiny.string(), "--seed", "18446744073709551615", "--runs", "2"}, "--seed"},
+      // 25000 x 20000 cells: every exploration would be refused (or run out of memory).
+      {{"--world", kTiny.string(), "--set", "cell_size=1e-4"}, "cell_size"}};
   int k = 0;
   for (const auto& [flags, names] : cases) {
     const fs::path out = dir_ / ("c" + std::to_string(k++));

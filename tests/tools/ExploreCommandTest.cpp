@@ -187,3 +187,20 @@ TEST_F(ExploreCommand, ARunThatEndsBeforeItsFirstSpatialUpdateWritesItsMap) {
   EXPECT_TRUE(fs::exists(out / "map" / "grid" / "grid.tif"));
   EXPECT_TRUE(fs::exists(out / "figures" / "information_gain.png"));
 }
+
+TEST_F(ExploreCommand, AMapTooLargeForMemoryIsRefusedBeforeAnythingIsWritten) {
+  // cell_size = 1e-4 m is in range, and would give tiny a map of 25000 x 20000 cells: the run used
+  // to be killed by the kernel's out-of-memory killer after a minute. It is refused at once,
+  // naming the parameter, and --out is not created.
+  const fs::path out = dir_ / "huge";
+  std::string err;
+  EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --set cell_size=1e-4 --out '" +
+                       out.string() + "'",
+                   dir_ / "l", &err),
+            2);
+  EXPECT_NE(err.find("'cell_size' = 0.0001 m gives a map of 25000 x 20000 cells"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(out));
+}

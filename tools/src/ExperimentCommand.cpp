@@ -28,8 +28,10 @@
 #include "WorldParams.hpp"
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/core/Progress.hpp"
 #include "travex/core/Statistics.hpp"
+#include "travex/robot/Explorer.hpp"
 #include "travex/robot/Figures.hpp"
 #include "travex/robot/World.hpp"
 
@@ -201,6 +203,7 @@ class ExperimentCommand : public Command {
     // report holds zeros.
     auto [world, checked] = loadWorldWithParameters(world_, opts_);
     if (max_time_) checked.set("max_time", *max_time_, "--max-time");
+    (void)robot::explorationGeometry(*world, checked.get("cell_size"));  // the map fits in memory
     const std::vector<std::string> methods = split(methods_);
     if (methods.empty()) throw InvalidConfig("--methods: no method given");
     for (const auto& m : methods)
@@ -238,7 +241,7 @@ class ExperimentCommand : public Command {
         j.dir = out / "runs" / (m + "-" + std::to_string(s)) / "explore";
         j.args = {"explore", "--world",         world_,  "--method",    m,
                   "--seed",  std::to_string(s), "--out", j.dir.string()};
-        if (max_time_) j.args.insert(j.args.end(), {"--max-time", std::to_string(*max_time_)});
+        if (max_time_) j.args.insert(j.args.end(), {"--max-time", formatNumber(*max_time_, 17)});
         j.args.insert(j.args.end(), pass.begin(), pass.end());
         explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
         jobs.push_back(j);

@@ -39,10 +39,11 @@ class ExploreCommand : public Command {
     const auto method = robot::parseExplorationMethod(method_);
     auto [world, params] = loadWorldWithParameters(world_, opts_);
     if (max_time_) params.set("max_time", *max_time_, "--max-time");
-    const fs::path out = opts_.outDir();
-
+    // The explorer checks what the parameters make of this world (its map's size) before --out
+    // is created, so a refusal leaves no folder behind; --out is then made before the long run.
     robot::Explorer explorer(world, params, robot::ExplorerOptions::fromParameters(params, method),
                              opts_.seed);
+    const fs::path out = opts_.outDir();
     Progress bar("explore " + world->name(), params.get("max_time"), opts_.showProgress());
     const robot::ExplorationResult r = explorer.run([&](Seconds t) { bar.update(t); });
     bar.finish();

@@ -82,6 +82,14 @@ struct ExplorationResult {
   std::vector<std::string> drop_reasons;  ///< first few reasons, for the summary
 };
 
+/// Most cells an exploration map may have (every layer of the grid, the cost maps and the
+/// viewshed's padding scale with it; 2·10⁷ cells take about 1.4 GB), as `travex map --max-cells`.
+inline constexpr double kMaxExplorationCells = 2e7;
+
+/// The exploration map's grid: the world's extent at `cell_size` [m].
+/// @throws InvalidConfig naming cell_size when the grid would exceed kMaxExplorationCells
+[[nodiscard]] GridGeometry explorationGeometry(const World& world, double cell_size);
+
 /// Algorithm 1 on a simulator. Owns the map, the models and the simulated robot.
 ///
 /// Schedule per 0.05 s control step (Table 4): a sensor frame is fused into the elevation grid
