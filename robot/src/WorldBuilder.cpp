@@ -44,7 +44,10 @@ World buildWorld(const mapping::ElevationGrid& grid, const TerrainRules& rules,
       double wz = 0, sz = 0, wc = 0, sr = 0, sg = 0, sb = 0;
       for (int k = 0; k < 8; ++k) {
         const double step = (kDirs[k][0] && kDirs[k][1]) ? std::sqrt(2.0) * d : d;
-        const int steps = static_cast<int>(std::floor(options.fill_distance / step + 1e-9));
+        // A ray leaves the grid within max(W, H) steps; the bound also keeps a huge
+        // fill_distance from overflowing the int.
+        const int steps = static_cast<int>(std::min(std::floor(options.fill_distance / step + 1e-9),
+                                                    static_cast<double>(std::max(W, H))));
         for (int s = 1; s <= steps; ++s) {
           const int jx = ix + s * kDirs[k][0], jy = iy + s * kDirs[k][1];
           if (!g.contains(jx, jy)) break;

@@ -136,6 +136,24 @@ TEST(WorldBuilder, WithoutFillingEveryHoleIsAnObstacleAndTheSavedWorldLoadsBack)
   fs::remove_all(dir);
 }
 
+TEST(WorldBuilder, AFillDistanceBeyondTheGridFillsWhatTheWholeGridReaches) {
+  // --fill-distance takes any non-negative length. 1e9 m is 10^10 cells, which overflowed the
+  // step count to a negative int and filled nothing, silently.
+  const TerrainRules rules = TerrainRules::parse(YAML::Load(kRules), "rules.yaml");
+  WorldBuildOptions o = options();
+  o.fill_distance = 3.0;  // 30 cells: more than the grid's 24 x 10
+  WorldBuildReport across;
+  (void)buildWorld(handMadeGrid(), rules, o, &across);
+  // Every hole cell has measured cells on both sides of its row (ix 13 and 20, or 3 and 6).
+  EXPECT_EQ(across.cells_filled, 38u);
+  EXPECT_EQ(across.cells_obstacle, 0u);
+  o.fill_distance = 1e9;
+  WorldBuildReport far;
+  (void)buildWorld(handMadeGrid(), rules, o, &far);
+  EXPECT_EQ(far.cells_filled, across.cells_filled);
+  EXPECT_EQ(far.cells_obstacle, across.cells_obstacle);
+}
+
 TEST(WorldBuilder, AGridWithoutMeasuredCellsOrRoomForTheRobotIsRefused) {
   const TerrainRules rules = TerrainRules::parse(YAML::Load(kRules), "rules.yaml");
   GridGeometry g;
