@@ -128,6 +128,18 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
   json rep1 = rep;
   for (json* r : {&rep1, &rep2}) r->erase("exploration_wall_time_s");
   EXPECT_EQ(rep1, rep2);
+
+  // Under other parameters no finished run is "the same arguments": --resume redoes them all.
+  // It used to keep them, and the report mixed runs of two parameter sets.
+  const RunResult changed = runTravex({"experiment", "--world", kTiny.string(), "--runs", "2",
+                                       "--methods", "proposed,greedy", "--jobs", "2", "--seed", "1",
+                                       "--set", "cost_loss=5", "--resume", "--out", out.string()});
+  ASSERT_EQ(changed.code, 0) << changed.err;
+  EXPECT_NE(slurp(kept), "kept\n");
+  std::ifstream in3(out / "runs" / "oracle-2" / "tour-tour1" / "summary.json");
+  EXPECT_EQ(json::parse(in3)["parameters"]["cost_loss"].get<double>(), 5.0);
+  std::ifstream in4(out / "report.json");
+  EXPECT_EQ(json::parse(in4)["parameters"]["cost_loss"].get<double>(), 5.0);
 }
 
 TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {

@@ -50,6 +50,9 @@ struct Job {
   std::vector<int> after;         ///< indices of jobs that must succeed first
   int status = -1;                ///< exit code once finished; -2 skipped
   std::string error;              ///< why it could not start (its folder or the spawn)
+  /// The effective parameters the run records in its summary.json; --resume keeps a finished
+  /// run only when they match (a run made under other --set/--config/--profile is redone).
+  json parameters;
 };
 
 std::string selfExecutable() {
@@ -132,9 +135,10 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
       int rc = -2;
       if (!skip) {
         lk.unlock();
-        rc = resume && readJson(all[pick].dir / "summary.json").is_object()
-                 ? 0
-                 : runProcess(exe, all[pick]);
+        const json done_before = resume ? readJson(all[pick].dir / "summary.json") : json();
+        const bool reuse = done_before.is_object() && done_before.contains("parameters") &&
+                           done_before["parameters"] == all[pick].parameters;
+        rc = reuse ? 0 : runProcess(exe, all[pick]);
         lk.lock();
       }
       all[pick].status = rc;
@@ -190,7 +194,8 @@ class ExperimentCommand : public Command {
     app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]");
     app.add_flag("--resume", resume_,
                  "keep the runs an earlier experiment with the same arguments finished in --out "
-                 "(their summary.json exists) and run only the rest");
+                 "(their summary.json exists and records the same effective parameters) and run "
+                 "only the rest");
     opts_.add(app, "");
   }
 
@@ -202,7 +207,9 @@ class ExperimentCommand : public Command {
     // --max-time, the methods and the tours. Otherwise every child fails on its own and the
     // report holds zeros.
     auto [world, checked] = loadWorldWithParameters(world_, opts_);
+    const json tour_parameters = checked.toJson();  // tours take no --max-time
     if (max_time_) checked.set("max_time", *max_time_, "--max-time");
+    const json explore_parameters = checked.toJson();
     (void)robot::explorationGeometry(*world, checked.get("cell_size"));  // the map fits in memory
     const std::vector<std::string> methods = split(methods_);
     if (methods.empty()) throw InvalidConfig("--methods: no method given");
@@ -243,6 +250,7 @@ class ExperimentCommand : public Command {
                   "--seed",  std::to_string(s), "--out", j.dir.string()};
         if (max_time_) j.args.insert(j.args.end(), {"--max-time", formatNumber(*max_time_, 17)});
         j.args.insert(j.args.end(), pass.begin(), pass.end());
+        j.parameters = explore_parameters;
         explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
         jobs.push_back(j);
       }
@@ -253,6 +261,7 @@ class ExperimentCommand : public Command {
         b.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "baseline",
                   "--seed", std::to_string(s), "--out", b.dir.string()};
         b.args.insert(b.args.end(), pass.begin(), pass.end());
+        b.parameters = tour_parameters;
         jobs.push_back(b);
         // The oracle (the world's true costs) is model-free too: the reference every learned
         // model is measured against.
@@ -261,6 +270,7 @@ class ExperimentCommand : public Command {
         o.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "oracle",
                   "--seed", std::to_string(s), "--out", o.dir.string()};
         o.args.insert(o.args.end(), pass.begin(), pass.end());
+        o.parameters = tour_parameters;
         jobs.push_back(o);
         for (const auto& m : methods)
           for (const std::string nav : {"learned", "gait-selection"}) {
@@ -281,6 +291,7 @@ class ExperimentCommand : public Command {
                       "--out",
                       j.dir.string()};
             j.args.insert(j.args.end(), pass.begin(), pass.end());
+            j.parameters = tour_parameters;
             j.after = {explore_job[m + "/" + std::to_string(s)]};
             jobs.push_back(j);
           }
