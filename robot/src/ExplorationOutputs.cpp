@@ -8,6 +8,7 @@
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/mapping/ColorQuantizer.hpp"
 #include "travex/mapping/GridIO.hpp"
 #include "travex/mapping/Render.hpp"
@@ -121,12 +122,20 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
                                 {"Selected gait: cheapest predicted cost (Eq. 13)", {}, sw}));
   }
   {
-    const Layer& gain = spatial_gain;
+    // The last update in which some cell still gained anything: at the end of a finished run
+    // every gain is zero, which shows nothing. The map's information_gain layer keeps the final
+    // update.
+    const Layer& informative = explorer.lastInformativeGain();
+    const bool has_informative = informative.rows() == g.width && informative.cols() == g.height;
+    const Layer& gain = has_informative ? informative : spatial_gain;
+    const std::string title = has_informative
+                                  ? "Spatial information gain I_model (Eq. 11) at t = " +
+                                        formatNumber(explorer.lastInformativeGainTime(), 4) +
+                                        " s, the last update with any gain"
+                                  : "Spatial information gain I_model of the last update (Eq. 11)";
     fig::writePng(f / "information_gain.png",
                   fig::annotate(fig::upscale(fig::colorize(gain), s),
-                                {"Spatial information gain I_model of the last update (Eq. 11)",
-                                 with_range(gain, "(sum of I_cell)"),
-                                 {}}));
+                                {title, with_range(gain, "(sum of I_cell)"), {}}));
   }
   for (std::size_t gi = 0; gi < models.size(); ++gi) {
     const auto& m = models.model(static_cast<GaitId>(gi));

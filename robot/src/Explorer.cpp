@@ -282,6 +282,11 @@ void Explorer::updateSpatialGoals() {
   }
   reached_spatial_.clear();
   if (retired) spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
+  const Layer& gain = spatial_.informationGain();
+  if (std::any_of(gain.data(), gain.data() + gain.size(), [](float v) { return v > 0.0f; })) {
+    last_informative_gain_ = gain;
+    last_informative_gain_time_ = now();
+  }
   result_.retired_goals = spatial_.retiredCount();
   spatial_ready_ = true;
   spatial_stale_ = false;

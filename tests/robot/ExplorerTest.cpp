@@ -276,6 +276,28 @@ TEST(Explorer, EachGaitsModelStartsAtItsIdealTerrainCost) {
   for (double prior : shared.models().priorMeans()) EXPECT_DOUBLE_EQ(prior, priors.front());
 }
 
+TEST(Explorer, TheLastSpatialUpdateWithAnyGainIsKeptForTheFigures) {
+  // A finished run's last update gains nothing anywhere; information_gain.png shows the last one
+  // that did. Early in courtyard-small there is gain, so that is the latest update itself.
+  const std::string dir = test::worldDir("courtyard-small");
+  if (!std::filesystem::exists(dir + "/world.yaml"))
+    GTEST_SKIP() << "datasets/worlds/courtyard-small is missing";
+  const auto w = test::share(World::load(dir));
+  const Parameters p = test::worldParameters(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  EXPECT_EQ(e.lastInformativeGain().size(), 0);
+  EXPECT_TRUE(std::isnan(e.lastInformativeGainTime()));
+  while (e.now() < 20.0 && e.step()) {
+  }
+  const Layer& kept = e.lastInformativeGain();
+  ASSERT_EQ(kept.rows(), e.grid().geometry().width);
+  ASSERT_EQ(kept.cols(), e.grid().geometry().height);
+  EXPECT_GT(kept.maxCoeff(), 0.0f);
+  EXPECT_TRUE((kept == e.spatialGoals().informationGain()).all());
+  EXPECT_GT(e.lastInformativeGainTime(), 0.0);
+  EXPECT_LE(e.lastInformativeGainTime(), e.now());
+}
+
 TEST(Explorer, APursuedSpatialSiteThatStillSeesUnknownCellsIsKept) {
   // courtyard-small seed 2 ends with one spatial goal whose representative jumps by more than
   // c_radius at every identification: without keep_informative_site the robot abandoned a site

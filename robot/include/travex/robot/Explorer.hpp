@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <set>
@@ -139,6 +140,11 @@ class Explorer {
   [[nodiscard]] std::optional<GaitId> currentGoalGait() const;
   /// Spatial goals Γ_P and cost goals Γ_C^g of the last updates.
   [[nodiscard]] const std::vector<CellIndex>& spatialGoalCells() const { return spatial_goals_; }
+  /// The spatial information gain (Eq. 11) of the last update in which some cell still gained
+  /// anything, and its simulated time; empty and NaN before the first. At the end of a finished
+  /// run the last update's gain is zero everywhere, so the figures show this one.
+  [[nodiscard]] const Layer& lastInformativeGain() const { return last_informative_gain_; }
+  [[nodiscard]] Seconds lastInformativeGainTime() const { return last_informative_gain_time_; }
   [[nodiscard]] std::size_t costGoalCount() const;
 
   /// Adds a goal of the user's (an operator's point of interest): any one of `sites` is to be
@@ -205,6 +211,8 @@ class Explorer {
   Layer last_site_mask_;  ///< reachable valid positions of the last spatial update
   std::vector<CellIndex> known_centers_;
   std::vector<CellIndex> spatial_goals_;
+  Layer last_informative_gain_;
+  Seconds last_informative_gain_time_ = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::pair<std::int64_t, std::vector<CellIndex>>> user_goals_;
   std::int64_t next_user_goal_ = 0;
   std::vector<std::vector<CellIndex>> last_goal_signature_;
