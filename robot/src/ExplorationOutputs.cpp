@@ -163,12 +163,21 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
                                 {"GP predictive variance, " + n + " gait",
                                  with_range(pred.variance, "cost^2"),
                                  {fig::unknownSwatch("not described")}}));
-    const Layer gain = m.informationGainLayer();
-    fig::writePng(f / ("cost_information_gain_" + n + ".png"),
-                  fig::annotate(fig::upscale(fig::colorize(gain), s),
-                                {"Cost information gain per class, " + n + " gait (Eq. 23)",
-                                 with_range(gain, "nats"),
-                                 {fig::unknownSwatch("not described")}}));
+    // As information_gain.png: the last learning round after which some class still gained.
+    const Layer& kept = explorer.lastInformativeCostGain(static_cast<GaitId>(gi));
+    const bool has_kept = kept.rows() == g.width && kept.cols() == g.height;
+    const Layer gain = has_kept ? kept : m.informationGainLayer();
+    const std::string title =
+        "Cost information gain per class, " + n + " gait (Eq. 23)" +
+        (has_kept
+             ? ", at t = " +
+                   formatNumber(explorer.lastInformativeCostGainTime(static_cast<GaitId>(gi)), 4) +
+                   " s, the last round with any gain"
+             : std::string());
+    fig::writePng(
+        f / ("cost_information_gain_" + n + ".png"),
+        fig::annotate(fig::upscale(fig::colorize(gain), s),
+                      {title, with_range(gain, "nats"), {fig::unknownSwatch("not described")}}));
   }
   cv::Mat path_img = fig::upscale(color, s);
   fig::drawPath(path_img, g, s, explorer.trajectory());

@@ -195,6 +195,18 @@ std::optional<GaitId> Explorer::currentGoalGait() const {
 
 std::size_t Explorer::costGoalCount() const { return models_.goalCount(); }
 
+const Layer& Explorer::lastInformativeCostGain(GaitId g) const {
+  static const Layer kNone;
+  const auto i = static_cast<std::size_t>(g);
+  return i < last_informative_cost_gain_.size() ? last_informative_cost_gain_[i].first : kNone;
+}
+
+Seconds Explorer::lastInformativeCostGainTime(GaitId g) const {
+  const auto i = static_cast<std::size_t>(g);
+  return i < last_informative_cost_gain_.size() ? last_informative_cost_gain_[i].second
+                                                : std::numeric_limits<double>::quiet_NaN();
+}
+
 void Explorer::mapFrame() {
   perception::ColoredCloud cloud = sim_.sense();
   if (cloud.empty()) return;
@@ -307,6 +319,14 @@ void Explorer::updateCostModels() {
   const Layer* mask = last_site_mask_.size() > 0 ? &last_site_mask_ : nullptr;
   models_.update(table, learning_rng_, mask);
   models_ready_ = true;
+  // Kept for the figures only (a finished run ends with no cost gain anywhere).
+  last_informative_cost_gain_.resize(models_.size(),
+                                     {Layer(), std::numeric_limits<double>::quiet_NaN()});
+  for (std::size_t g = 0; g < models_.size(); ++g) {
+    Layer gain = models_.model(static_cast<GaitId>(g)).informationGainLayer();
+    if (std::any_of(gain.data(), gain.data() + gain.size(), [](float v) { return v > 0.0f; }))
+      last_informative_cost_gain_[g] = {std::move(gain), now()};
+  }
   if (options_.method != ExplorationMethod::SpatialOnly)
     controller_.useCostModel(gaitCosts(), geometry_);
 }

@@ -276,9 +276,10 @@ TEST(Explorer, EachGaitsModelStartsAtItsIdealTerrainCost) {
   for (double prior : shared.models().priorMeans()) EXPECT_DOUBLE_EQ(prior, priors.front());
 }
 
-TEST(Explorer, TheLastSpatialUpdateWithAnyGainIsKeptForTheFigures) {
-  // A finished run's last update gains nothing anywhere; information_gain.png shows the last one
-  // that did. Early in courtyard-small there is gain, so that is the latest update itself.
+TEST(Explorer, TheLastUpdatesWithAnyGainAreKeptForTheFigures) {
+  // A finished run's last updates gain nothing anywhere; information_gain.png and
+  // cost_information_gain_<gait>.png show the last ones that did. Early in courtyard-small there
+  // is spatial gain, so that is the latest update itself.
   const std::string dir = test::worldDir("courtyard-small");
   if (!std::filesystem::exists(dir + "/world.yaml"))
     GTEST_SKIP() << "datasets/worlds/courtyard-small is missing";
@@ -287,6 +288,8 @@ TEST(Explorer, TheLastSpatialUpdateWithAnyGainIsKeptForTheFigures) {
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   EXPECT_EQ(e.lastInformativeGain().size(), 0);
   EXPECT_TRUE(std::isnan(e.lastInformativeGainTime()));
+  EXPECT_EQ(e.lastInformativeCostGain(0).size(), 0);
+  EXPECT_TRUE(std::isnan(e.lastInformativeCostGainTime(0)));
   while (e.now() < 20.0 && e.step()) {
   }
   const Layer& kept = e.lastInformativeGain();
@@ -296,6 +299,12 @@ TEST(Explorer, TheLastSpatialUpdateWithAnyGainIsKeptForTheFigures) {
   EXPECT_TRUE((kept == e.spatialGoals().informationGain()).all());
   EXPECT_GT(e.lastInformativeGainTime(), 0.0);
   EXPECT_LE(e.lastInformativeGainTime(), e.now());
+  // The cost models' gain likewise, once the first terrain classes exist.
+  const Layer& cost = e.lastInformativeCostGain(0);
+  ASSERT_EQ(cost.rows(), e.grid().geometry().width);
+  EXPECT_GT(cost.maxCoeff(), 0.0f);
+  EXPECT_GT(e.lastInformativeCostGainTime(0), 0.0);
+  EXPECT_EQ(e.lastInformativeCostGain(7).size(), 0);  // no such gait
 }
 
 TEST(Explorer, APursuedSpatialSiteThatStillSeesUnknownCellsIsKept) {

@@ -145,6 +145,11 @@ class Explorer {
   /// run the last update's gain is zero everywhere, so the figures show this one.
   [[nodiscard]] const Layer& lastInformativeGain() const { return last_informative_gain_; }
   [[nodiscard]] Seconds lastInformativeGainTime() const { return last_informative_gain_time_; }
+  /// The same for gait `g`'s cost information gain (Eq. 23, per class): the layer of the last
+  /// learning round after which some cell still gained anything, and its time; empty and NaN
+  /// before the first.
+  [[nodiscard]] const Layer& lastInformativeCostGain(GaitId g) const;
+  [[nodiscard]] Seconds lastInformativeCostGainTime(GaitId g) const;
   [[nodiscard]] std::size_t costGoalCount() const;
 
   /// Adds a goal of the user's (an operator's point of interest): any one of `sites` is to be
@@ -213,6 +218,7 @@ class Explorer {
   std::vector<CellIndex> spatial_goals_;
   Layer last_informative_gain_;
   Seconds last_informative_gain_time_ = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::pair<Layer, Seconds>> last_informative_cost_gain_;  ///< per gait
   std::vector<std::pair<std::int64_t, std::vector<CellIndex>>> user_goals_;
   std::int64_t next_user_goal_ = 0;
   std::vector<std::vector<CellIndex>> last_goal_signature_;
