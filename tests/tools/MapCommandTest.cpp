@@ -321,6 +321,11 @@ TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
   expectRefused({good, "--cell-size=-1"}, "--cell-size", d);
   expectRefused({good, "--pose", "0,0,0,2,0,0,0"}, "--pose", d);
   expectRefused({good, "--pose", "1,2,3"}, "--pose", d);
+  // A NaN pose used to drop every point ("no point survives the crops"); a translation of
+  // 1e300 m collapsed the points into a few cells with exit 0.
+  expectRefused({good, "--pose", "nan,0,0,1,0,0,0"}, "--pose: 'nan' is not finite", d);
+  expectRefused({good, "--pose", "1e300,0,0,1,0,0,0"}, "--pose: translation 1e+300 m", d);
+  expectRefused({good, "--sensor-origin", "0,inf,0"}, "--sensor-origin: 'inf' is not finite", d);
   expectRefused({good, "--bounds", "5,5,1,1"}, "--bounds", d);
   expectRefused({good, "--bounds", "100,100,101,101"}, "--bounds", d);
   expectRefused({good, "--max-range", "0"}, "--max-range", d);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -92,6 +93,8 @@ std::vector<double> parseNumberList(const std::string& text, std::size_t n,
     } catch (...) {
       throw InvalidConfig(flag + ": '" + item + "' is not a number");
     }
+    // "nan" and "inf" parse, and used to reach the crops as a pose that dropped every point.
+    if (!std::isfinite(v.back())) throw InvalidConfig(flag + ": '" + item + "' is not finite");
   }
   if (v.size() != n)
     throw InvalidConfig(flag + ": expected " + std::to_string(n) +

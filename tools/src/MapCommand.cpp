@@ -14,6 +14,7 @@
 
 #include "Command.hpp"
 #include "Common.hpp"
+#include "PoseFlag.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
 #include "travex/mapping/GridIO.hpp"
@@ -82,7 +83,7 @@ class MapCommand : public Command {
     in.progress = opts_.showProgress();
     in.scan_period = 2.0 * params.get("scanning_duration") + 1.0;
     in.filter = perception::FrameFilter::Options::fromParameters(params);
-    if (pose_) in.pose = parsePose(*pose_);
+    if (pose_) in.pose = parsePoseFlag(*pose_, "--pose");
     if (sensor_origin_) {
       const auto v = parseNumberList(*sensor_origin_, 3, "--sensor-origin");
       in.sensor_origin = Position3(v[0], v[1], v[2]);
@@ -225,18 +226,6 @@ class MapCommand : public Command {
   }
 
  private:
-  static Eigen::Affine3d parsePose(const std::string& text) {
-    const auto v = parseNumberList(text, 7, "--pose");
-    Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-    if (std::abs(q.norm() - 1.0) > 1e-3)
-      throw InvalidConfig("--pose: quaternion qw,qx,qy,qz must have unit norm, has " +
-                          formatNumber(q.norm()));
-    Eigen::Affine3d T = Eigen::Affine3d::Identity();
-    T.linear() = q.normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    return T;
-  }
-
   /// The grid over the inputs' shifted xy bounds (cropped to --bounds), cell edges at multiples
   /// of the cell size so grid cells and octree voxels coincide.
   GridGeometry gridGeometry(const Eigen::AlignedBox3d& points,
