@@ -112,12 +112,19 @@ TEST_F(GtspCommand, BadFlagsExitTwo) {
                                              // CLI11 alone wraps "-1" to 2^64 - 1 and saturates
                                              // an overflow: a seed nobody gave.
                                              {"--seed", "-1"},
-                                             {"--seed", "18446744073709551616"}}) {
+                                             {"--seed", "18446744073709551616"},
+                                             // Saturated to 2^63 - 1 iterations: a solve that
+                                             // never ends.
+                                             {"--iterations", "99999999999999999999"},
+                                             {"--iterations", "1000000001"},
+                                             {"--trials", "-1"},
+                                             {"--trials", "4294967296"}}) {
     std::vector<std::string> args{f.string()};
     args.insert(args.end(), flags.begin(), flags.end());
     const RunResult r = runGtsp(args, dir_);
     EXPECT_EQ(r.code, 2) << flags[0] << " " << flags[1];
     EXPECT_TRUE(r.out.empty()) << flags[0] << " " << flags[1];
-    EXPECT_FALSE(r.err.empty()) << flags[0] << " " << flags[1];
+    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << flags[0] << " " << flags[1] << ": " << r.err;
+    EXPECT_NE(r.err.find(flags[0]), std::string::npos) << r.err;
   }
 }

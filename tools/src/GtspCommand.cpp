@@ -28,13 +28,17 @@ class GtspCommand : public Command {
     time_opt_ =
         app.add_option("--time-limit", time_limit_,
                        "wall-clock cap [s]; only a cap (default: gtsp_time_limit, 0 = none)");
-    iter_opt_ = app.add_option(
-        "--iterations", iterations_,
-        "search iterations, reproducible for a seed (default: gtsp_iterations, 0 = own rule)");
+    // Counts up to gtsp_iterations' own bound; CLI11 alone saturated "99999999999999999999" to
+    // 2^63 - 1 iterations, which never end.
+    iter_opt_ = app.add_option("--iterations", iterations_,
+                               "search iterations, reproducible for a seed (default: "
+                               "gtsp_iterations, 0 = own rule)")
+                    ->check(unsignedInteger(1, 1000000000));
     app.add_option("--method", method_,
                    "auto (exact DP up to gtsp_exact_max_sets sets, else alns) | alns | exact | "
                    "greedy (the paper's myopic baseline)");
-    app.add_option("--trials", trials_, "cold starts of alns (default: automatic)");
+    app.add_option("--trials", trials_, "cold starts of alns (default: automatic)")
+        ->check(unsignedInteger(0, 100000));
     opts_.add(app, ".", true);
     out_opt_ = app.get_option("--out");
   }
