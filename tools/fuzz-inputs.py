@@ -143,7 +143,7 @@ def main():
     keep = a.keep or os.path.join(work, "kept")
     os.makedirs(keep, exist_ok=True)
     tiny = os.path.join(REPO, "datasets", "worlds", "tiny")
-    todo = cases(a.data, tiny)
+    planned = cases(a.data, tiny)
     # A saved map and model: one exploration of tiny, then each of its files mutated.
     explored = os.path.join(work, "explored")
     r = subprocess.run([a.travex, "explore", "--world", tiny, "--out", explored],
@@ -151,16 +151,16 @@ def main():
     if r.returncode != 0:
         sys.exit("fuzz-inputs: exploring tiny failed: " + r.stderr.decode(errors="replace"))
     for rel in ["grid/grid.yaml", "grid/grid.tif"]:
-        todo.append(("map " + rel, os.path.join(explored, "map"), rel,
+        planned.append(("map " + rel, os.path.join(explored, "map"), rel,
                      ["evaluate", "--map", "{}", "--world", tiny, "--out", "{out}"]))
     for rel in ["navigation.yaml", "cost_fast.tif", "passability.tif",
                 "cost_model/cost_model.json", "cost_model/gait_0.bin"]:
-        todo.append(("model " + rel, os.path.join(explored, "model"), rel,
+        planned.append(("model " + rel, os.path.join(explored, "model"), rel,
                      ["tour", "--world", tiny, "--tour", "tour1", "--model", "{}", "--out",
                       "{out}"]))
     rng = random.Random(a.seed)
     broken = 0
-    for name, source, rel, cmd in todo:
+    for name, source, rel, cmd in planned:
         if a.only and a.only not in name:
             continue
         seed_file = os.path.join(source, rel) if rel else source

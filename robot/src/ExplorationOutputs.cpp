@@ -41,10 +41,14 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   const double c_max = explorer.parameters().get("cost_max");
   // The spatial information gain of the last identification (Eq. 11); a run that ended before
   // the first one (0.33 Hz, Table 4) has none, which the map and the figure show as unknown.
+  const auto fits = [&](const Layer& l) { return l.rows() == g.width && l.cols() == g.height; };
+  // The title suffix of a gain panel that shows an earlier update than the last.
+  const auto at = [](Seconds t, const std::string& what) {
+    return " at t = " + formatNumber(t, 4) + " s, the last " + what + " with any gain";
+  };
   const Layer& last_gain = explorer.spatialGoals().informationGain();
-  const Layer spatial_gain = last_gain.rows() == g.width && last_gain.cols() == g.height
-                                 ? last_gain
-                                 : g.makeLayer(std::numeric_limits<float>::quiet_NaN());
+  const Layer spatial_gain =
+      fits(last_gain) ? last_gain : g.makeLayer(std::numeric_limits<float>::quiet_NaN());
 
   // model/: what `travex tour --model` loads, and the full cost models.
   const NavigationModel nav = navigationModel(explorer);
@@ -126,13 +130,11 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
     // every gain is zero, which shows nothing. The map's information_gain layer keeps the final
     // update.
     const Layer& informative = explorer.lastInformativeGain();
-    const bool has_informative = informative.rows() == g.width && informative.cols() == g.height;
+    const bool has_informative = fits(informative);
     const Layer& gain = has_informative ? informative : spatial_gain;
-    const std::string title = has_informative
-                                  ? "Spatial information gain I_model (Eq. 11) at t = " +
-                                        formatNumber(explorer.lastInformativeGainTime(), 4) +
-                                        " s, the last update with any gain"
-                                  : "Spatial information gain I_model of the last update (Eq. 11)";
+    const std::string title = "Spatial information gain I_model (Eq. 11)" +
+                              (has_informative ? at(explorer.lastInformativeGainTime(), "update")
+                                               : std::string(" of the last update"));
     fig::writePng(f / "information_gain.png",
                   fig::annotate(fig::upscale(fig::colorize(gain), s),
                                 {title, with_range(gain, "(sum of I_cell)"), {}}));
@@ -165,15 +167,12 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
                                  {fig::unknownSwatch("not described")}}));
     // As information_gain.png: the last learning round after which some class still gained.
     const Layer& kept = explorer.lastInformativeCostGain(static_cast<GaitId>(gi));
-    const bool has_kept = kept.rows() == g.width && kept.cols() == g.height;
+    const bool has_kept = fits(kept);
     const Layer gain = has_kept ? kept : m.informationGainLayer();
     const std::string title =
         "Cost information gain per class, " + n + " gait (Eq. 23)" +
-        (has_kept
-             ? ", at t = " +
-                   formatNumber(explorer.lastInformativeCostGainTime(static_cast<GaitId>(gi)), 4) +
-                   " s, the last round with any gain"
-             : std::string());
+        (has_kept ? "," + at(explorer.lastInformativeCostGainTime(static_cast<GaitId>(gi)), "round")
+                  : std::string());
     fig::writePng(
         f / ("cost_information_gain_" + n + ".png"),
         fig::annotate(fig::upscale(fig::colorize(gain), s),

@@ -71,6 +71,11 @@ GridGeometry explorationGeometry(const World& world, double cell_size) {
 
 namespace {
 
+/// True when some cell of `gain` is positive (NaN = unknown is not).
+bool anyGain(const Layer& gain) {
+  return std::any_of(gain.data(), gain.data() + gain.size(), [](float v) { return v > 0.0f; });
+}
+
 /// Height variance of each simulated return (method-notes §1): σ_p² = Σ_k R_zk² σ_k² with the
 /// sensor frame's optical axis taken along each point's own ray, so that the same model serves
 /// the pinhole camera and the ring sensor: σ_p² = u_z² σ_z(d)² + (1 − u_z²) σ_lat(d)², u the unit
@@ -295,7 +300,7 @@ void Explorer::updateSpatialGoals() {
   reached_spatial_.clear();
   if (retired) spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
   const Layer& gain = spatial_.informationGain();
-  if (std::any_of(gain.data(), gain.data() + gain.size(), [](float v) { return v > 0.0f; })) {
+  if (anyGain(gain)) {
     last_informative_gain_ = gain;
     last_informative_gain_time_ = now();
   }
@@ -324,8 +329,7 @@ void Explorer::updateCostModels() {
                                      {Layer(), std::numeric_limits<double>::quiet_NaN()});
   for (std::size_t g = 0; g < models_.size(); ++g) {
     Layer gain = models_.model(static_cast<GaitId>(g)).informationGainLayer();
-    if (std::any_of(gain.data(), gain.data() + gain.size(), [](float v) { return v > 0.0f; }))
-      last_informative_cost_gain_[g] = {std::move(gain), now()};
+    if (anyGain(gain)) last_informative_cost_gain_[g] = {std::move(gain), now()};
   }
   if (options_.method != ExplorationMethod::SpatialOnly)
     controller_.useCostModel(gaitCosts(), geometry_);
