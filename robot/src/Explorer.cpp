@@ -383,10 +383,10 @@ void Explorer::plan() {
   refreshValid();
   classifyNewCells();
   const auto cm_options = planning::CostMapOptions::fromParameters(params_);
-  // Proposed and greedy plan on the learned merged cost (Eq. 12) and walk Algorithm 4's gaits.
+  // Proposed and greedy plan on the learned merged cost (Eqs. 12–13) and walk Algorithm 4's gaits.
   // Decision (docs/decisions/explorer.md): spatial-only plans on the learned cost of the gait its
   // reactive controller walks (gait 0, Controller::policyGait) — it cannot choose the cheaper
-  // gait Eq. 12's minimum assumes — so once it has been stuck on a terrain it routes around it,
+  // gait Eq. 13's minimum assumes — so once it has been stuck on a terrain it routes around it,
   // and what it learns is what its routes happen to cross (the paper's Figure 8F/G: its maps
   // after runs that avoided or traversed the rough terrain).
   std::vector<Layer> costs = gaitCosts();

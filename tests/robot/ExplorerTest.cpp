@@ -54,7 +54,7 @@ TEST(Explorer, SpatialOnlyPlansOnItsReactiveGaitsLearnedCost) {
   // Gaits stay reactive (fast by default, the reflex when stuck) ...
   EXPECT_EQ(e.controller().policy(), Controller::Policy::Reactive);
   // ... and the routes use the learned cost of the gait the reactive controller walks (the
-  // default gait 0), not the flat Eq. 5 and not Eq. 12's minimum over gaits it cannot choose.
+  // default gait 0), not the flat Eq. 5 and not Eq. 13's minimum over gaits it cannot choose.
   const planning::CostMap& cm = e.costMap();
   EXPECT_FALSE(cm.isFlat());
   EXPECT_EQ(cm.gaitCount(), 1);

@@ -126,7 +126,8 @@ class Explorer {
   [[nodiscard]] learning::CostModelSet& models() { return models_; }
   [[nodiscard]] Simulator& simulator() { return sim_; }
   [[nodiscard]] const Controller& controller() const { return controller_; }
-  /// The cost map of the last plan (the merged learned cost, Eq. 12, for every method).
+  /// The cost map of the last plan (the merged learned cost, Eqs. 12–13; for spatial-only,
+  /// gait 0's learned cost alone).
   [[nodiscard]] const planning::CostMap& costMap() const { return cost_map_; }
   /// Valid robot positions of the last spatial update (1/0).
   [[nodiscard]] const Layer& validPositions() const { return valid_; }
@@ -173,7 +174,8 @@ class Explorer {
   void mapFrame();
   void measureCost();
   void updateSpatialGoals();
-  /// The grid's descriptors, brought up to date (Eq. 19 histograms).
+  /// The grid's descriptors, brought up to date (the 9-bin colour-histogram descriptors
+  /// ta(ν), Section 4.2).
   [[nodiscard]] learning::DescriptorTable currentDescriptors();
   void updateCostModels();
   /// Descriptors and class assignment of the cells mapped since the last one (classify_new_cells).
