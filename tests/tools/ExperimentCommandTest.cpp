@@ -103,6 +103,14 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
   EXPECT_NE(md.find("Learned cost models against the world's costs"), std::string::npos);
   EXPECT_NE(md.find("proposed/learned ÷ baseline"), std::string::npos);
   EXPECT_NE(md.find("proposed/learned ÷ oracle"), std::string::npos);
+  // Every tour row shows each reached segment's mean ± std (the report once printed "–" there).
+  for (const char* row :
+       {"| baseline |", "| oracle |", "| proposed/learned |", "| greedy/learned |"}) {
+    const auto at = md.find(row);
+    ASSERT_NE(at, std::string::npos) << row;
+    const std::string line = md.substr(at, md.find('\n', at) - at);
+    EXPECT_EQ(line.find("–"), std::string::npos) << line;
+  }
   EXPECT_TRUE(fs::exists(out / "runs" / "oracle-1" / "tour-tour1" / "summary.json"));
   for (const char* f : {"exploration_time.png", "tour1_total.png", "cost_model_error_fast.png",
                         "cost_model_error_tall.png"}) {
@@ -209,4 +217,33 @@ TEST_F(ExperimentCommand, AFailedRunMakesTheExitCodeOneAndTheReportKeepsTheRest)
   expectStats(rep["exploration_time_s"]["proposed"], 1, "proposed");
   expectStats(rep["tours"]["tour1"]["proposed/learned"]["total_s"], 1, "learned");
   expectStats(rep["tours"]["tour1"]["oracle"]["total_s"], 0, "oracle");
+}
+
+TEST_F(ExperimentCommand, ASkippedOrFailedRunReportsNothingLeftFromAnEarlierExperiment) {
+  // An earlier experiment in the same --out left a tour summary; this time the exploration that
+  // tour needs fails (a file is in the way of its folder), so the tour is skipped. Its old
+  // summary.json (here a made-up 9999 s) used to enter the report as this experiment's result.
+  const fs::path out = dir_ / "stale";
+  const fs::path run = out / "runs" / "proposed-1";
+  fs::create_directories(run / "tour-tour1-learned");
+  travex::test::writeFile(run / "explore", "in the way\n");
+  travex::test::writeFile(run / "tour-tour1-learned" / "summary.json",
+                          R"({"reached": true, "total_s": 9999, "segments_s": [9999]})");
+  const RunResult r = runTravex({"experiment", "--world", kTiny.string(), "--runs", "1",
+                                 "--methods", "proposed", "--jobs", "2", "--out", out.string()});
+  EXPECT_EQ(r.code, 1) << r.err;
+  std::ifstream in(out / "report.json");
+  ASSERT_TRUE(in) << "the report is still written";
+  const json rep = json::parse(in);
+  expectStats(rep["exploration_time_s"]["proposed"], 0, "proposed");
+  expectStats(rep["tours"]["tour1"]["proposed/learned"]["total_s"], 0, "learned");
+  expectStats(rep["tours"]["tour1"]["baseline"]["total_s"], 1, "baseline");
+  // The experiment's own summary.json: what ran, how much failed, the effective parameters.
+  std::ifstream sin(out / "summary.json");
+  ASSERT_TRUE(sin);
+  const json sum = json::parse(sin);
+  EXPECT_EQ(sum["world"], rep["world"]);
+  EXPECT_GE(sum["jobs_failed"].get<int>(), 3);  // the exploration and its two tours
+  EXPECT_EQ(sum["parameters"], rep["parameters"]);
+  EXPECT_TRUE(sum["parameters"].contains("cost_loss"));
 }

@@ -67,7 +67,11 @@ std::string selfExecutable() {
 /// must not throw: an exception there would terminate the whole experiment.
 int runProcess(const std::string& exe, Job& job) {
   std::error_code ec;
-  fs::create_directories(job.dir, ec);
+  // A run starts from an empty folder: what an earlier experiment left there (its summary.json
+  // above all) must not be reported as this run's result if this run fails.
+  std::error_code probe;  // is_directory sets it when the folder does not exist yet
+  if (fs::is_directory(job.dir, probe)) fs::remove_all(job.dir, ec);
+  if (!ec) fs::create_directories(job.dir, ec);
   if (ec) {
     job.error = "cannot create folder " + job.dir.string() + ": " + ec.message();
     return 126;
@@ -168,8 +172,10 @@ json stats(const std::vector<double>& v) {
   return json{{"mean", s.mean}, {"std", s.std}, {"values", v}};
 }
 
+/// "mean ± std", or "–" without a value. Segment statistics carry no "values" (a const json's
+/// operator[] on a missing key is undefined behaviour: it printed "–" for measured segments).
 std::string pm(const json& s, int digits = 1) {
-  if (!s.contains("mean") || s["values"].empty()) return "–";
+  if (!s.contains("mean") || (s.contains("values") && s["values"].empty())) return "–";
   std::ostringstream o;
   o << std::fixed << std::setprecision(digits) << s["mean"].get<double>() << " ± "
     << s["std"].get<double>();
@@ -196,7 +202,7 @@ class ExperimentCommand : public Command {
                  "keep the runs an earlier experiment with the same arguments finished in --out "
                  "(their summary.json exists and records the same effective parameters) and run "
                  "only the rest");
-    opts_.add(app, "");
+    opts_.add(app, "out/experiment");
   }
 
   int run() override {
@@ -298,9 +304,14 @@ class ExperimentCommand : public Command {
       }
     runAll(jobs, jobs_, opts_.showProgress(), resume_);
 
-    // Aggregate.
-    json report{{"world", fs::path(world_).filename().string()}, {"runs", runs_}, {"seeds", seeds}};
-    json params = json::object();
+    // Aggregate the runs that succeeded in this experiment, and no other folder's files.
+    std::set<fs::path> succeeded;
+    for (const auto& j : jobs)
+      if (j.status == 0) succeeded.insert(j.dir);
+    const auto readRun = [&](const fs::path& job_dir, const fs::path& file) {
+      return succeeded.count(job_dir) ? readJson(job_dir / file) : json();
+    };
+    json report{{"world", world->name()}, {"runs", runs_}, {"seeds", seeds}};
     json expl = json::object(), finished = json::object(), wall = json::object();
     std::map<std::string, std::vector<double>> expl_values;
     for (const auto& m : methods) {
@@ -308,9 +319,8 @@ class ExperimentCommand : public Command {
       int fin = 0;
       for (auto s : seeds) {
         const json sum =
-            readJson(out / "runs" / (m + "-" + std::to_string(s)) / "explore" / "summary.json");
+            readRun(out / "runs" / (m + "-" + std::to_string(s)) / "explore", "summary.json");
         if (sum.is_null()) continue;
-        if (params.empty() && sum.contains("parameters")) params = sum["parameters"];
         v.push_back(sum.value("exploration_time_s", 0.0));
         w.push_back(sum.value("wall_time_s", 0.0));
         fin += sum.value("finished", false) ? 1 : 0;
@@ -320,7 +330,7 @@ class ExperimentCommand : public Command {
       wall[m] = stats(w);
       expl_values[m] = v;
     }
-    report["parameters"] = params;
+    report["parameters"] = explore_parameters;
     report["exploration_time_s"] = expl;
     report["explorations_finished"] = finished;
     report["exploration_wall_time_s"] = wall;
@@ -336,8 +346,8 @@ class ExperimentCommand : public Command {
     for (const auto& m : methods) {
       std::map<std::string, std::vector<double>> ratio, tau;
       for (auto s : seeds) {
-        const json ev = readJson(out / "runs" / (m + "-" + std::to_string(s)) / "explore" /
-                                 "evaluation" / "summary.json");
+        const json ev = readRun(out / "runs" / (m + "-" + std::to_string(s)) / "explore",
+                                fs::path("evaluation") / "summary.json");
         if (!ev.is_object() || !ev.contains("cost") || !ev["cost"].is_object()) continue;
         for (const auto& [g, c] : ev["cost"].items()) {
           if (c.contains("ratio_error") && c["ratio_error"].is_number())
@@ -364,7 +374,7 @@ class ExperimentCommand : public Command {
         std::vector<std::vector<double>> segs;
         int unreached = 0;
         for (auto s : seeds) {
-          const json sum = readJson(dir(s) / "summary.json");
+          const json sum = readRun(dir(s), "summary.json");
           if (sum.is_null()) continue;
           if (!sum.value("reached", false)) {
             ++unreached;
@@ -426,12 +436,23 @@ class ExperimentCommand : public Command {
 
     writeJsonFile(out / "report.json", report);
     writeTextAtomically(out / "report.md", markdown(report, methods, tours));
-    writeFigures(out / "figures", fs::path(world_).filename().string(), methods, tours, expl_values,
-                 totals, gait_names, ratio_values);
-    std::cout << "experiment: " << jobs.size() << " runs; report in "
-              << (out / "report.md").string() << "\n";
+    writeFigures(out / "figures", world->name(), methods, tours, expl_values, totals, gait_names,
+                 ratio_values);
     int failed = 0;
     for (const auto& j : jobs) failed += j.status != 0;
+    // The experiment's own summary (cli.md: every subcommand records its effective parameters;
+    // those of its explorations, --max-time included).
+    writeJsonFile(out / "summary.json", json{{"world", world->name()},
+                                             {"runs", runs_},
+                                             {"seeds", seeds},
+                                             {"methods", methods},
+                                             {"tours", tours},
+                                             {"jobs", jobs.size()},
+                                             {"jobs_failed", failed},
+                                             {"report", "report.json"},
+                                             {"parameters", explore_parameters}});
+    std::cout << "experiment: " << jobs.size() << " runs; report in "
+              << (out / "report.md").string() << "\n";
     if (failed > 0) {
       // The inputs were checked before the first run, so a failed run is an internal failure:
       // the report holds the others, and the exit code says that it is incomplete.
