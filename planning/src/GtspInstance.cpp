@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::planning {
 
@@ -75,6 +76,10 @@ bool GtspInstance::isTour(const std::vector<int>& tour) const {
 // GTSPLIB reader
 
 namespace {
+
+/// Largest DIMENSION read: its n × n matrix of doubles is 3.2 GB (the largest instance in
+/// ../shared/data/gtsplib has 1032 nodes).
+constexpr long kMaxNodes = 20000;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
@@ -223,6 +228,18 @@ class GtsplibReader {
       if (!parseNumber(std::string_view(value), d) || d < 1 || d > 1000000)
         fail("line " + std::to_string(line) + ": bad DIMENSION '" + value +
              "' (a positive integer is expected)");
+      // Every node is listed at least once in GTSP_SET_SECTION ("k " is two bytes), so a file
+      // shorter than that cannot describe d nodes; and the solver holds the n × n matrix of
+      // doubles, so d is capped where that matrix outgrows an on-board computer's memory. Both
+      // are checked before anything is allocated (DIMENSION: 1000000 in a 10-line file asked for
+      // 8 TB and ended in std::bad_alloc).
+      if (static_cast<std::size_t>(d) > text_.size() / 2)
+        fail("line " + std::to_string(line) + ": DIMENSION " + value + " nodes cannot fit in a " +
+             std::to_string(text_.size()) + "-byte file");
+      if (d > kMaxNodes)
+        fail("line " + std::to_string(line) + ": DIMENSION " + value + " exceeds " +
+             std::to_string(kMaxNodes) + " nodes (the weight matrix would need " +
+             formatNumber(8.0 * static_cast<double>(d) * static_cast<double>(d) / 1e9, 3) + " GB)");
       n_ = static_cast<int>(d);
     } else if (key == "GTSP_SETS") {
       long m = 0;

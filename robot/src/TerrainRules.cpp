@@ -16,10 +16,19 @@ struct Ctx {
   std::string file;
   [[noreturn]] void fail(const std::string& what) const { throw InvalidInput(file + ": " + what); }
 
+  /// A map key as text; a list or map used as a key is bad input, not a yaml-cpp conversion
+  /// error.
+  [[nodiscard]] std::string keyName(const YAML::Node& key, const std::string& where) const {
+    if (!key.IsScalar())
+      fail("a key" + (where.empty() ? std::string() : " under '" + where + "'") +
+           " is a list or map, not a name");
+    return key.Scalar();
+  }
+
   void keys(const YAML::Node& map, const std::string& where,
             const std::set<std::string>& allowed) const {
     for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
+      const std::string k = keyName(kv.first, where);
       if (!allowed.count(k)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -213,7 +222,7 @@ TerrainRules TerrainRules::parse(const YAML::Node& y, const std::string& source)
     ctx.map(sp, w + ".speed");
     tt.speed.assign(r.gaits.size(), std::numeric_limits<double>::quiet_NaN());
     for (const auto& kv : sp) {
-      const std::string gname = kv.first.as<std::string>();
+      const std::string gname = ctx.keyName(kv.first, w + ".speed");
       std::size_t g = 0;
       while (g < r.gaits.size() && r.gaits[g].name != gname) ++g;
       if (g == r.gaits.size()) {
@@ -267,6 +276,8 @@ TerrainRules TerrainRules::parse(const YAML::Node& y, const std::string& source)
   if (const YAML::Node n = y["name"]; n.IsDefined() && !n.IsNull()) r.name = ctx.string(n, "name");
   if (const YAML::Node n = y["profile"]; n.IsDefined() && !n.IsNull())
     r.profile = ctx.string(n, "profile");
+  if (r.profile && *r.profile != "small" && *r.profile != "large" && *r.profile != "real")
+    ctx.fail("'profile' = '" + *r.profile + "' is not one of small|large|real");
   r.speed_noise = ctx.numberOr(y, "", "speed_noise", 0.0);
   if (const YAML::Node p = y["parameters"]; p.IsDefined() && !p.IsNull()) {
     ctx.map(p, "parameters");

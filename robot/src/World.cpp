@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iterator>
@@ -37,10 +39,19 @@ std::string joinKey(const std::string& where, const std::string& key) {
   return where.empty() ? key : where + "." + key;
 }
 
+/// A map key as text; a list or map used as a key is bad input (yaml-cpp's own conversion error
+/// would surface as an internal failure).
+std::string keyName(const YamlCtx& ctx, const YAML::Node& key, const std::string& where) {
+  if (!key.IsScalar())
+    ctx.fail("a key" + (where.empty() ? std::string() : " under '" + where + "'") +
+             " is a list or map, not a name");
+  return key.Scalar();
+}
+
 void checkKeys(const YamlCtx& ctx, const YAML::Node& map, const std::string& where,
                const std::set<std::string>& allowed) {
   for (const auto& kv : map) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = keyName(ctx, kv.first, where);
     if (!allowed.count(k))
       ctx.fail("unknown key '" + joinKey(where, k) +
                "' (world-format.md allows only its own keys; put anything else under extra:)");
@@ -180,6 +191,37 @@ cv::Mat readImage(const fs::path& file) {
   return m;
 }
 
+/// A name as a YAML scalar that reads back as the same string anywhere, flow maps included:
+/// plain when it is a simple identifier that YAML would not read as a boolean or null, else
+/// double-quoted with escapes (a terrain named "turf: green, wet" made an unloadable world.yaml).
+std::string yamlName(const std::string& s) {
+  static const std::set<std::string> kReserved = {"true", "false", "yes", "no", "on",
+                                                  "off",  "null",  "y",   "n"};
+  std::string lower;
+  for (const char c : s) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  bool plain = !s.empty() && !kReserved.count(lower) &&
+               (std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_');
+  for (const char c : s)
+    plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
+                      c == '.' || c == '/');
+  if (plain) return s;
+  std::string q = "\"";
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      q += '\\';
+      q += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      q += buf;
+    } else {
+      q += c;  // UTF-8 bytes pass through
+    }
+  }
+  return q + "\"";
+}
+
 std::string flowYaml(const YAML::Node& n) {
   YAML::Emitter e;
   e << YAML::Flow << n;
@@ -206,7 +248,7 @@ SensorSpec parseSensor(const YamlCtx& ctx, const YAML::Node& n) {
   if (s.type == SensorType::Ring) {
     std::vector<std::string> bad;
     for (const auto& kv : n)
-      if (!common.count(kv.first.as<std::string>())) bad.push_back(kv.first.as<std::string>());
+      if (const std::string k = keyName(ctx, kv.first, w); !common.count(k)) bad.push_back(k);
     if (!bad.empty()) {
       std::string list;
       for (const auto& k : bad) list += (list.empty() ? "" : ", ") + k;
@@ -299,7 +341,7 @@ WorldSpec parseSpec(const YamlCtx& ctx, const YAML::Node& y) {
     requireMap(ctx, sp, w + ".speed");
     tt.speed.assign(s.gaits.size(), std::numeric_limits<double>::quiet_NaN());
     for (const auto& kv : sp) {
-      const std::string gname = kv.first.as<std::string>();
+      const std::string gname = keyName(ctx, kv.first, w + ".speed");
       auto it = std::find_if(s.gaits.begin(), s.gaits.end(),
                              [&](const Gait& g) { return g.name == gname; });
       if (it == s.gaits.end())
@@ -348,7 +390,7 @@ WorldSpec parseSpec(const YamlCtx& ctx, const YAML::Node& y) {
     requireMap(ctx, t, "tours");
     for (const auto& kv : t) {
       Tour tour;
-      tour.name = kv.first.as<std::string>();
+      tour.name = keyName(ctx, kv.first, "tours");
       const std::string w = "tours." + tour.name;
       if (!kv.second.IsSequence() || kv.second.size() == 0)
         ctx.fail("'" + w + "' must be a non-empty list of [x, y] points");
@@ -718,7 +760,7 @@ void World::save(const fs::path& dir) const {
   std::ostringstream y;
   const SensorSpec& se = spec_.robot.sensor;
   y << "# travex world (shared/docs/world-format.md)\n";
-  y << "name: " << spec_.name << "\n";
+  y << "name: " << yamlName(spec_.name) << "\n";
   y << "resolution: " << formatNumber(spec_.resolution, 12) << "\n";
   y << "origin: [" << formatNumber(spec_.origin.x(), 12) << ", "
     << formatNumber(spec_.origin.y(), 12) << "]\n";
@@ -726,20 +768,21 @@ void World::save(const fs::path& dir) const {
   y << "elevation_offset: " << formatNumber(spec_.elevation_offset, 12) << "\n";
   if (spec_.color_image != "color.png" || spec_.elevation_image != "elevation.png" ||
       spec_.terrain_image != "terrain.png")
-    y << "images: {color: " << spec_.color_image << ", elevation: " << spec_.elevation_image
-      << ", terrain: " << spec_.terrain_image << "}\n";
+    y << "images: {color: " << yamlName(spec_.color_image)
+      << ", elevation: " << yamlName(spec_.elevation_image)
+      << ", terrain: " << yamlName(spec_.terrain_image) << "}\n";
   y << "gaits:\n";
   for (const Gait& g : spec_.gaits) {
-    y << "  - {name: " << g.name << ", max_speed: " << formatNumber(g.max_speed, 12);
+    y << "  - {name: " << yamlName(g.name) << ", max_speed: " << formatNumber(g.max_speed, 12);
     if (g.cycle) y << ", cycle: " << formatNumber(*g.cycle, 12);
     if (g.step_height) y << ", step_height: " << formatNumber(*g.step_height, 12);
     y << ", turn_rate: " << formatNumber(g.turn_rate, 12) << "}\n";
   }
   y << "terrains:\n";
   for (const TerrainType& t : spec_.terrains) {
-    y << "  - {id: " << t.id << ", name: " << t.name << ", speed: {";
+    y << "  - {id: " << t.id << ", name: " << yamlName(t.name) << ", speed: {";
     for (std::size_t g = 0; g < t.speed.size(); ++g)
-      y << (g ? ", " : "") << spec_.gaits[g].name << ": " << formatNumber(t.speed[g], 12);
+      y << (g ? ", " : "") << yamlName(spec_.gaits[g].name) << ": " << formatNumber(t.speed[g], 12);
     y << "}}\n";
   }
   y << "speed_noise: " << formatNumber(spec_.speed_noise, 12) << "\n";
@@ -773,7 +816,7 @@ void World::save(const fs::path& dir) const {
   if (!spec_.tours.empty()) {
     y << "tours:\n";
     for (const Tour& t : spec_.tours) {
-      y << "  " << t.name << ": [";
+      y << "  " << yamlName(t.name) << ": [";
       for (std::size_t i = 0; i < t.points.size(); ++i)
         y << (i ? ", " : "") << "[" << formatNumber(t.points[i].x(), 12) << ", "
           << formatNumber(t.points[i].y(), 12) << "]";

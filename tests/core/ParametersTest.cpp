@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <functional>
+
 #include "travex/core/Parameters.hpp"
 
 using travex::InvalidConfig;
@@ -55,4 +58,32 @@ TEST(Parameters, YamlAndSetOverride) {
   EXPECT_DOUBLE_EQ(p.get("cell_size"), 0.2);
   EXPECT_EQ(p.toJson()["color_mode"], "mean");
   EXPECT_EQ(p.toJson()["profile"], "small");
+}
+
+namespace {
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidConfig& e) {
+    return e.what();
+  }
+  return "(no InvalidConfig)";
+}
+}  // namespace
+
+TEST(Parameters, ErrorsNameTheFileOrFlagTheyCameFrom) {
+  Parameters p;
+  // An unknown name names its source: the --config file, a world's parameters:, or --set.
+  EXPECT_EQ(errorOf([&] { p.applyYaml(YAML::Load("{bogus: 1}"), "cfg.yaml"); }),
+            "cfg.yaml: unknown parameter 'bogus' (travex params lists them)");
+  EXPECT_EQ(errorOf([&] { p.applyAssignment("bogus=1"); }),
+            "--set: unknown parameter 'bogus' (travex params lists them)");
+  EXPECT_EQ(errorOf([] { (void)travex::parseProfile("huge", "--profile"); }),
+            "--profile: 'huge' is not one of small|large|real");
+  // A key that is a list or a map is bad input, not an internal yaml-cpp conversion error.
+  EXPECT_EQ(errorOf([&] { p.applyYaml(YAML::Load("{[a, b]: 1}"), "cfg.yaml"); }),
+            "cfg.yaml: a parameter name must be a plain name, not a list or map");
+  // A folder given as --config is named as such (it ended as an internal error, exit 1).
+  const std::string folder = std::filesystem::temp_directory_path().string();
+  EXPECT_EQ(errorOf([&] { p.applyYamlFile(folder); }), folder + ": is a folder, not a config file");
 }

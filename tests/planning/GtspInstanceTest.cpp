@@ -214,6 +214,16 @@ TEST(GtspInstance, MalformedInstancesThrowInvalidInputNamingFileAndProblem) {
                     "NAME: d\nTYPE: GTSP\nDIMENSION: 3\nGTSP_SETS: 2\nEDGE_WEIGHT_TYPE: EUC_2D\n",
                     kEucCoords + sets),
                 "unexpected data '4 2.5 0'");
+  // A DIMENSION the file cannot hold, or whose matrix would not fit in memory, is refused before
+  // anything is allocated (it ended in std::bad_alloc, exit 1).
+  expectInvalid(dir.write("dim_huge.gtsp",
+                          "NAME: d\nTYPE: GTSP\nDIMENSION: 1000000\nGTSP_SETS: 1\n"
+                          "EDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
+                          "EDGE_WEIGHT_SECTION\n0\nGTSP_SET_SECTION:\n1 1 -1\nEOF\n"),
+                "DIMENSION 1000000 nodes cannot fit in a");
+  expectInvalid(dir.write("dim_cap.gtsp", "NAME: d\nTYPE: GTSP\nDIMENSION: 20001\n" +
+                                              std::string(50000, ' ') + "\nEOF\n"),
+                "DIMENSION 20001 exceeds 20000 nodes");
   expectInvalid(
       euc("dim_missing.gtsp", "NAME: d\nTYPE: GTSP\nGTSP_SETS: 2\nEDGE_WEIGHT_TYPE: EUC_2D\n",
           kEucCoords + sets),

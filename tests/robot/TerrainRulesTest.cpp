@@ -134,6 +134,14 @@ default: 0
 default: 0
 )");
   EXPECT_NE(e.find("[0, 1]"), std::string::npos) << e;
+  // A profile that is none of the three, named with its file (travex world reported it without).
+  e = errorOf(head + "profile: huge\n" + kTerrains);
+  EXPECT_NE(e.find("rules.yaml: 'profile' = 'huge' is not one of small|large|real"),
+            std::string::npos)
+      << e;
+  // A list as a key: bad input naming the file, not a yaml-cpp conversion error.
+  e = errorOf(head + "? [a, b]\n: 1\n" + kTerrains);
+  EXPECT_NE(e.find("rules.yaml: a key is a list or map, not a name"), std::string::npos) << e;
 }
 
 TEST(TerrainRules, MissingOrMalformedFilesAreInvalidInput) {

@@ -271,6 +271,28 @@ TEST(World, ImagesAreFlippedOnceAndColourIsRgb) {
   EXPECT_FALSE(t.read("p-trav.png").empty());
 }
 
+TEST(World, NamesThatNeedQuotingSurviveSaveAndLoad) {
+  // Names come from users' terrain-rules files; YAML syntax in them ("a: b, c", a leading digit,
+  // "yes", quotes) once made World::save write a world.yaml that did not load.
+  WorldSpec spec = test::exampleSpec();
+  spec.name = "my world: test";
+  spec.gaits[1].name = "tall, slow";
+  spec.terrains[0].name = "turf: green, wet";
+  spec.terrains[1].name = "yes";
+  spec.tours.push_back({"1st \"tour\" {a}", {Position2(0.6, 0.6), Position2(1.4, 1.4)}});
+  const World w = test::makeWorld(spec, 20, 20, 0.1, [](const Position2&) { return 0.0; });
+  BrokenTiny t;  // a scratch folder
+  w.save(t.dir());
+  const World back = World::load(t.dir());
+  EXPECT_EQ(back.name(), "my world: test");
+  EXPECT_EQ(back.gaits()[1].name, "tall, slow");
+  EXPECT_EQ(back.spec().terrains[0].name, "turf: green, wet");
+  EXPECT_EQ(back.spec().terrains[1].name, "yes");
+  EXPECT_DOUBLE_EQ(back.spec().terrains[0].speed[1], 1.0);
+  ASSERT_EQ(back.tours().size(), 1u);
+  EXPECT_EQ(back.tours()[0].name, "1st \"tour\" {a}");
+}
+
 TEST(World, DefaultsForOptionalKeys) {
   BrokenTiny t;
   YAML::Node& y = t.yaml();
@@ -467,6 +489,15 @@ TEST(World, ErrorUnknownKeyButExtraIsAllowed) {
   t.yaml()["robot"]["footprint_radus"] = 0.3;
   t.saveYaml();
   expectInvalid(t.dir(), {"unknown key 'robot.footprint_radus'"});
+  t.yaml()["robot"].remove("footprint_radus");
+  t.saveYaml();
+  // A list as a key is bad input naming the file, not yaml-cpp's "bad conversion" (exit 1).
+  std::ofstream(t.dir() / "world.yaml", std::ios::app) << "? [a, b]\n: 1\n";
+  expectInvalid(t.dir(), {"world.yaml", "a key is a list or map, not a name"});
+  t.saveYaml();
+  t.yaml()["tours"][YAML::Load("[x]")] = YAML::Load("[[0.5, 0.5]]");
+  t.saveYaml();
+  expectInvalid(t.dir(), {"a key under 'tours' is a list or map, not a name"});
 }
 
 TEST(World, ErrorTruncatedOrCorruptPng) {

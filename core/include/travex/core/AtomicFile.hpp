@@ -35,10 +35,11 @@ inline void writeAtomically(const fs::path& target,
     fs::remove(tmp, ec);
     throw;
   }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InvalidInput(target.string() + ": cannot write: " + ec.message());
+  std::error_code rename_ec;
+  fs::rename(tmp, target, rename_ec);
+  if (rename_ec) {
+    fs::remove(tmp, ec);  // its own code, so the message keeps the rename's reason
+    throw InvalidInput(target.string() + ": cannot write: " + rename_ec.message());
   }
 }
 

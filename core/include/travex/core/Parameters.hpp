@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -19,11 +20,12 @@ namespace travex {
 
 enum class Profile { Small, Large, Real };
 
-inline Profile parseProfile(const std::string& s) {
+/// @throws InvalidConfig naming `source` (the flag or file the name came from).
+inline Profile parseProfile(const std::string& s, const std::string& source = "profile") {
   if (s == "small") return Profile::Small;
   if (s == "large") return Profile::Large;
   if (s == "real") return Profile::Real;
-  throw InvalidConfig("profile: '" + s + "' is not one of small|large|real");
+  throw InvalidConfig(source + ": '" + s + "' is not one of small|large|real");
 }
 inline const char* profileName(Profile p) {
   return p == Profile::Small ? "small" : p == Profile::Large ? "large" : "real";
@@ -114,7 +116,7 @@ class Parameters {
   /// @throws InvalidConfig for an unknown name, a non-integer for an integer parameter, or a
   ///         value outside [min, max].
   void set(const std::string& name, double value, const std::string& source = "--set") {
-    const auto& s = spec(name);
+    const auto& s = spec(name, source);
     if (!s.choices.empty())
       throw InvalidConfig(source + ": parameter '" + name + "' takes one of " + joinChoices(s));
     check(s, value, source);
@@ -124,7 +126,7 @@ class Parameters {
   /// Sets a value given as text (numbers, or a choice name for an enumerated parameter).
   void setFromString(const std::string& name, const std::string& text,
                      const std::string& source = "--set") {
-    const auto& s = spec(name);
+    const auto& s = spec(name, source);
     if (!s.choices.empty()) {
       for (std::size_t i = 0; i < s.choices.size(); ++i)
         if (s.choices[i] == text) {
@@ -160,15 +162,20 @@ class Parameters {
     if (!node || node.IsNull()) return;
     if (!node.IsMap()) throw InvalidConfig(source + ": parameters must be a YAML map");
     for (const auto& kv : node) {
-      const std::string name = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())
+        throw InvalidConfig(source + ": a parameter name must be a plain name, not a list or map");
+      const std::string name = kv.first.Scalar();
       if (!kv.second.IsScalar())
         throw InvalidConfig(source + ": parameter '" + name + "' must be a scalar");
-      setFromString(name, kv.second.as<std::string>(), source);
+      setFromString(name, kv.second.Scalar(), source);
     }
   }
 
   /// Loads a --config YAML file. @throws InvalidConfig when missing or malformed.
   void applyYamlFile(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+      throw InvalidConfig(path + ": is a folder, not a config file");
     YAML::Node node;
     try {
       node = YAML::LoadFile(path);
@@ -176,6 +183,8 @@ class Parameters {
       throw InvalidConfig(path + ": cannot read config file");
     } catch (const YAML::Exception& e) {
       throw InvalidConfig(path + ": malformed YAML: " + e.what());
+    } catch (const std::exception& e) {  // a stream failure (a device, an unreadable file)
+      throw InvalidConfig(path + ": cannot read config file: " + e.what());
     }
     applyYaml(node, path);
   }
@@ -196,10 +205,13 @@ class Parameters {
     return j;
   }
 
-  [[nodiscard]] static const ParameterSpec& spec(const std::string& name) {
+  /// @throws InvalidConfig for an unknown name; `source` (a flag or a file) starts the message.
+  [[nodiscard]] static const ParameterSpec& spec(const std::string& name,
+                                                 const std::string& source = "") {
     for (const auto& s : parameterTable())
       if (s.name == name) return s;
-    throw InvalidConfig("unknown parameter '" + name + "' (travex params lists them)");
+    throw InvalidConfig((source.empty() ? "" : source + ": ") + "unknown parameter '" + name +
+                        "' (travex params lists them)");
   }
 
  private:
