@@ -73,14 +73,32 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
       zmax = std::max(zmax, z);
       if (grid.passability().data()[i] >= 0.5f) ++passable;
     }
-    nlohmann::json j{{"resolution", g.resolution},
-                     {"local_origin", {0.0, 0.0, 0.0}},
-                     {"cells_known", known},
-                     {"area_known_m2", static_cast<double>(known) * g.resolution * g.resolution},
-                     {"elevation_min", known ? zmin : 0.f},
-                     {"elevation_max", known ? zmax : 0.f},
-                     {"passable_fraction", known ? static_cast<double>(passable) / known : 0.0},
-                     {"octree_nodes", explorer.octree().nodeCount()}};
+    // The inputs are the simulated sensor's frames: `travex map`'s keys, counted the same way
+    // (a point outside the map's grid is rejected under "range", as --bounds rejects it).
+    const ExplorationResult& r = explorer.result();
+    const SensorSpec& sensor = explorer.world().sensor();
+    nlohmann::json j{
+        {"inputs",
+         {"simulated " +
+          std::string(sensor.type == SensorType::Pinhole ? "pinhole camera" : "ring sensor") +
+          ", world " + explorer.world().name()}},
+        {"frames", r.frames},
+        {"points_in", r.points_sensed},
+        {"points_used", r.points_in_grid},
+        {"points_rejected",
+         {{"nan", 0},
+          {"no_return", 0},
+          {"range", r.points_sensed - r.points_in_grid},
+          {"outlier", 0}}},
+        {"resolution", g.resolution},
+        {"local_origin", {0.0, 0.0, 0.0}},
+        {"cells_known", known},
+        {"area_known_m2", static_cast<double>(known) * g.resolution * g.resolution},
+        {"elevation_min", known ? zmin : 0.f},
+        {"elevation_max", known ? zmax : 0.f},
+        {"passable_fraction", known ? static_cast<double>(passable) / known : 0.0},
+        {"octree_nodes", explorer.octree().nodeCount()},
+        {"parameters", explorer.parameters().toJson()}};
     writeTextAtomically(map_dir / "summary.json", j.dump(2) + "\n");
   }
   const cv::Mat color = fig::rgb(grid.colorR(), grid.colorG(), grid.colorB());

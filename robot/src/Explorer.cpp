@@ -214,9 +214,11 @@ Seconds Explorer::lastInformativeCostGainTime(GaitId g) const {
 
 void Explorer::mapFrame() {
   perception::ColoredCloud cloud = sim_.sense();
+  ++result_.frames;
   if (cloud.empty()) return;
   const auto variances = simulatedHeightVariances(cloud, world_->sensor());
-  grid_.addCloud(cloud, variances);
+  result_.points_sensed += cloud.size();
+  result_.points_in_grid += grid_.addCloud(cloud, variances);
   descriptors_stale_ = true;
   // The colour octree is the 3-D record of the map (written as map/octomap.ot); it is fed at
   // octree_rate with discretized ray insertion, the grid at the sensor rate.

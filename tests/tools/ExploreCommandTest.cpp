@@ -67,6 +67,17 @@ TEST_F(ExploreCommand, SameSeedGivesIdenticalSummariesAndTheModelDrivesTours) {
   EXPECT_EQ(a, b);
   EXPECT_TRUE(fs::exists(dir_ / "a" / "map" / "octomap.ot"));
   EXPECT_TRUE(fs::exists(dir_ / "a" / "map" / "grid" / "grid.tif"));
+  // map/ is laid out as travex map writes it, summary.json keys included (cli.md).
+  const json m = readJson(dir_ / "a" / "map" / "summary.json");
+  for (const char* key : {"inputs", "points_in", "points_used", "points_rejected", "local_origin",
+                          "resolution", "cells_known", "area_known_m2", "elevation_min",
+                          "elevation_max", "passable_fraction", "octree_nodes", "parameters"})
+    EXPECT_TRUE(m.contains(key)) << key;
+  std::size_t rejected = 0;
+  for (const auto& [reason, n] : m["points_rejected"].items()) rejected += n.get<std::size_t>();
+  EXPECT_GT(m["points_used"].get<std::size_t>(), 0u);
+  EXPECT_EQ(m["points_in"].get<std::size_t>(), m["points_used"].get<std::size_t>() + rejected);
+  EXPECT_EQ(m, readJson(dir_ / "b" / "map" / "summary.json"));
   EXPECT_TRUE(fs::exists(dir_ / "a" / "model" / "navigation.yaml"));
   EXPECT_TRUE(fs::exists(dir_ / "a" / "figures" / "exploration_path.png"));
 
@@ -133,7 +144,15 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
                        (dir_ / "w").string() + "'",
                    dir_ / "l4", &err),
             2);
+  EXPECT_NE(err.find("--tour: world tiny: no tour named 'nope'"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir_ / "w" / "summary.json"));
+  // An unknown name in a --config file names the file.
+  std::ofstream(dir_ / "bad.yaml") << "bogus: 1\n";
+  EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --config '" +
+                       (dir_ / "bad.yaml").string() + "' --out '" + (dir_ / "u").string() + "'",
+                   dir_ / "l8", &err),
+            2);
+  EXPECT_NE(err.find("bad.yaml: unknown parameter 'bogus'"), std::string::npos) << err;
   // A misspelt subcommand is named, not reported as a missing one.
   EXPECT_EQ(travex("explor --world '" + kTiny.string() + "'", dir_ / "l7", &err), 2);
   EXPECT_NE(err.find("unknown subcommand 'explor'"), std::string::npos) << err;

@@ -75,3 +75,25 @@ TEST(ParamsCommand, TheTableReadBackAsAConfigGivesTheSameParameters) {
   want.erase("profile");
   EXPECT_EQ(got, want);
 }
+
+TEST(ParamsCommand, SharedFlagsAreCheckedAndAnExplicitOutRecordsTheParameters) {
+  travex::test::TempDir tmp("travex-params-out");
+  // params with --out writes summary.json with the effective parameters (it ignored --out).
+  const RunResult r = runTravex({"params", "--set", "cost_loss=12", "--out", "p"}, tmp.path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(tmp.path() / "p" / "summary.json");
+  ASSERT_TRUE(in);
+  const auto sum = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(sum["parameters"]["cost_loss"].get<double>(), 12.0);
+  EXPECT_EQ(sum["profile"], "small");
+  // bench took any --set and --profile and exited 0; it now checks them like every subcommand.
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"bench", "--list", "--set", "bogus=1"},
+        std::vector<std::string>{"bench", "--list", "--profile", "nope"},
+        std::vector<std::string>{"params", "--profile", "nope"}}) {
+    const RunResult b = runTravex(bad, tmp.path());
+    EXPECT_EQ(b.code, 2) << bad[2] << ": " << b.err;
+    EXPECT_NE(b.err.find(bad[2]), std::string::npos) << b.err;
+    EXPECT_EQ(travex::test::lineCount(b.err), 1u) << b.err;
+  }
+}

@@ -74,8 +74,12 @@ class BenchCommand : public Command {
     app.add_flag("--json", json_, "print one JSON object");
     app.add_flag("--quick", quick_, "fewer repetitions and instances");
     opts_.add(app, ".", false);
+    out_opt_ = app.get_option("--out");
   }
   int run() override {
+    // The benchmarks fix their own settings; the shared flags are still checked (an unknown name
+    // or profile is an error), and an explicit --out records the results in summary.json.
+    const Parameters params = opts_.resolve();
     auto& reg = benchRegistry();
     if (list_ || bench_.empty()) {
       for (const auto& b : reg)
@@ -90,20 +94,20 @@ class BenchCommand : public Command {
       throw InvalidConfig("NAME: unknown benchmark '" + bench_ + "' (travex bench --list)");
     BenchContext ctx{TRAVEX_SHARED_DATA, TRAVEX_SOURCE_DIR, quick_};
     const auto rows = spec->run(ctx);
-    if (json_) {
-      nlohmann::json j{{"bench", bench_},
-                       {"machine", machineDescription()},
-                       {"results", nlohmann::json::array()}};
-      for (const auto& r : rows) {
-        nlohmann::json row{{"case", r.case_name}, {"value", r.value}, {"unit", r.unit}};
-        if (!r.baseline_case.empty()) {
-          row["baseline_case"] = r.baseline_case;
-          row["baseline_value"] = r.baseline_value;
-          row["ratio"] = r.baseline_value != 0.0 ? r.value / r.baseline_value : 0.0;
-        }
-        if (!r.note.empty()) row["note"] = r.note;
-        j["results"].push_back(row);
+    nlohmann::json j{
+        {"bench", bench_}, {"machine", machineDescription()}, {"results", nlohmann::json::array()}};
+    for (const auto& r : rows) {
+      nlohmann::json row{{"case", r.case_name}, {"value", r.value}, {"unit", r.unit}};
+      if (!r.baseline_case.empty()) {
+        row["baseline_case"] = r.baseline_case;
+        row["baseline_value"] = r.baseline_value;
+        row["ratio"] = r.baseline_value != 0.0 ? r.value / r.baseline_value : 0.0;
       }
+      if (!r.note.empty()) row["note"] = r.note;
+      j["results"].push_back(row);
+    }
+    if (out_opt_->count() > 0) writeSummary(opts_.outDir(), j, params);
+    if (json_) {
       std::cout << j.dump(2) << "\n";
       return 0;
     }
@@ -125,6 +129,7 @@ class BenchCommand : public Command {
   std::string bench_;
   bool list_ = false, json_ = false, quick_ = false;
   CommonOptions opts_;
+  CLI::Option* out_opt_ = nullptr;
 };
 
 }  // namespace

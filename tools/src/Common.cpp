@@ -22,10 +22,13 @@ void CommonOptions::add(CLI::App& app, const std::string& default_out, bool with
     app.add_option("--seed", seed, "random seed; the same seed reproduces the run")
         ->check(unsignedInteger());
   auto* o = app.add_option("--out", out, "output folder (created if missing)");
-  if (default_out.empty())
+  if (default_out.empty()) {
     o->required();
-  else
+  } else {
     out = default_out;
+    if (default_out != ".")  // "." : commands that write only with an explicit --out
+      o->description("output folder (created if missing; default " + default_out + ")");
+  }
   app.add_flag("--progress", progress, "show progress on stderr even when it is not a terminal");
 }
 
@@ -35,9 +38,9 @@ Parameters CommonOptions::resolve(const std::optional<std::string>& world_profil
                                   const std::string& world_source) const {
   Profile p = Profile::Small;
   if (!profile.empty())
-    p = parseProfile(profile);
+    p = parseProfile(profile, "--profile");
   else if (world_profile)
-    p = parseProfile(*world_profile);
+    p = parseProfile(*world_profile, world_source + ": profile");
   Parameters params(p);
   for (const auto& [name, value] : implied) params.set(name, value, world_source);
   params.applyYaml(world_parameters, world_source + " parameters");

@@ -32,7 +32,7 @@ class ExploreCommand : public Command {
     app.add_option("--world", world_, "world folder (world-format.md)")->required();
     app.add_option("--method", method_, "proposed|greedy|spatial-only");
     app.add_option("--max-time", max_time_, "simulated-time bound [s]");
-    opts_.add(app, "");
+    opts_.add(app, "out/explore");
   }
   int run() override {
     const auto t0 = std::chrono::steady_clock::now();

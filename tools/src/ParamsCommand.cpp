@@ -18,10 +18,14 @@ class ParamsCommand : public Command {
   }
   void configure(CLI::App& app) override {
     opts_.add(app, ".", false);
+    out_opt_ = app.get_option("--out");
     app.add_flag("--json", json_, "print one JSON object instead of a table");
   }
   int run() override {
     const Parameters p = opts_.resolve();
+    // Like gtsp, params prints; with an explicit --out it also records the effective parameters.
+    if (out_opt_->count() > 0)
+      writeSummary(opts_.outDir(), nlohmann::json{{"profile", profileName(p.profile())}}, p);
     if (json_) {
       std::cout << p.toJson().dump(2) << "\n";
       return 0;
@@ -58,6 +62,7 @@ class ParamsCommand : public Command {
 
  private:
   CommonOptions opts_;
+  CLI::Option* out_opt_ = nullptr;
   bool json_ = false;
 };
 

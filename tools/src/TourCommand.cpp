@@ -30,14 +30,20 @@ class TourCommand : public Command {
     app.add_option("--navigator", navigator_,
                    "learned|baseline|gait-selection|oracle (default: learned with --model, else "
                    "baseline; oracle plans on the world's true costs, without --model)");
-    opts_.add(app, "");
+    opts_.add(app, "out/tour");
   }
   int run() override {
     // Without --navigator: learned when a model is given, else the model-free baseline.
     const auto nav = robot::parseNavigator(
         navigator_.empty() ? (model_.empty() ? "baseline" : "learned") : navigator_);
     auto [world, params] = loadWorldWithParameters(world_, opts_);
-    const robot::Tour& tour = world->tour(tour_);
+    const robot::Tour& tour = [&]() -> const robot::Tour& {
+      try {
+        return world->tour(tour_);
+      } catch (const InvalidInput& e) {
+        throw InvalidConfig(std::string("--tour: ") + e.what());
+      }
+    }();
     if (nav == robot::Navigator::Oracle && !model_.empty())
       throw InvalidConfig("--model: the oracle navigator plans on the world's true costs");
     std::optional<robot::NavigationModel> model;

@@ -81,6 +81,9 @@ struct ExplorationResult {
   int dropped_sites = 0;          ///< unreachable goal sites dropped (with a reason)
   int unsampleable_sites = 0;     ///< cost-goal sites set aside: no room for the sampling motion
   std::vector<std::string> drop_reasons;  ///< first few reasons, for the summary
+  std::size_t frames = 0;                 ///< sensor frames fused into the grid
+  std::size_t points_sensed = 0;   ///< points those frames returned (hits; no-returns are dropped)
+  std::size_t points_in_grid = 0;  ///< of them, those inside the map's grid
 };
 
 /// Most cells an exploration map may have (every layer of the grid, the cost maps and the
