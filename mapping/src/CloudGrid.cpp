@@ -59,11 +59,9 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
           formatNumber(data.min().y()) + "…" + formatNumber(data.max().y()) + ")");
   }
   const Position2 lattice = options.lattice_origin ? *options.lattice_origin : Position2::Zero();
-  const double ix0 = std::floor((xy.min().x() - lattice.x()) / res);
-  const double iy0 = std::floor((xy.min().y() - lattice.y()) / res);
-  const double ix1 = std::floor((xy.max().x() - lattice.x()) / res);
-  const double iy1 = std::floor((xy.max().y() - lattice.y()) / res);
-  const double w = ix1 - ix0 + 1.0, h = iy1 - iy0 + 1.0;
+  const LatticeCover cx = coverInterval(xy.min().x(), xy.max().x(), res, lattice.x());
+  const LatticeCover cy = coverInterval(xy.min().y(), xy.max().y(), res, lattice.y());
+  const double w = cx.count, h = cy.count;
   if (w * h > options.max_cells)
     throw InvalidConfig("--max-cells: the grid would have " + formatNumber(w) + " x " +
                         formatNumber(h) + " = " + formatNumber(w * h) + " cells, more than " +
@@ -71,7 +69,7 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
                         "; use a larger --resolution or --bounds");
   GridGeometry g;
   g.resolution = res;
-  g.origin = lattice + res * Position2(ix0, iy0);
+  g.origin = Position2(cx.origin, cy.origin);
   g.width = static_cast<int>(w);
   g.height = static_cast<int>(h);
 
@@ -96,7 +94,7 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
       frame.cloud.sensor_origin = T_out_in * frame.cloud.sensor_origin;
       frame.cloud.T_frame_sensor = T_out_in * frame.cloud.T_frame_sensor;
     }
-    out.points_in_grid += mapper.integrate(frame.cloud, variances, ray_range);
+    out.points_in_grid += mapper.integrate(frame.cloud, variances, ray_range, info.global_scan);
   });
   if (out.points_in_grid == 0)
     throw InvalidInput(paths.front().string() + ": no point left inside the grid" +

@@ -85,3 +85,40 @@ TEST(Mapper, WithoutOctreeAndBadVariances) {
   const Mapper copy = mapper;
   EXPECT_EQ(copy.grid().knownCount(), 100u);
 }
+
+TEST(Mapper, TheChunksOfOneScanGiveTheGridOfTheWholeScan) {
+  // A reader delivers a big scan in chunks of 2^20 points. The end-of-cloud variance clamp
+  // (method-notes §1) ran after every chunk, so a cell fused in two chunks came out different
+  // from the same scan in one piece. Here: a cell gets two points (variance 8e-6, below the
+  // 9e-6 minimum) in the first chunk and a third, 2 mm higher, in the second.
+  const GridGeometry g{0.05, Position2::Zero(), 4, 4};
+  const Parameters params;
+  auto cloud = [](std::vector<double> z) {
+    ColoredCloud c;
+    c.sensor_origin = {0.1, 0.1, 1.0};
+    c.stamp = 1.0;
+    for (double h : z) c.points.emplace_back(0.06, 0.06, h);
+    return c;
+  };
+  Mapper whole(g, params, false);
+  (void)whole.integrate(cloud({0.0, 0.0, 0.002}), {}, -1.0);
+  whole.finish();
+  Mapper chunked(g, params, false);
+  (void)chunked.integrate(cloud({0.0, 0.0}), {}, -1.0, std::size_t{0});
+  (void)chunked.integrate(cloud({0.002}), {}, -1.0, std::size_t{0});
+  chunked.finish();
+  EXPECT_EQ(chunked.grid().elevation()(1, 1), whole.grid().elevation()(1, 1));
+  EXPECT_EQ(chunked.grid().elevationVariance()(1, 1), whole.grid().elevationVariance()(1, 1));
+  // Without a scan id every cloud is a whole scan, clamped at once: the old, different result.
+  Mapper separate(g, params, false);
+  (void)separate.integrate(cloud({0.0, 0.0}), {}, -1.0);
+  (void)separate.integrate(cloud({0.002}), {}, -1.0);
+  separate.finish();
+  EXPECT_NE(separate.grid().elevation()(1, 1), whole.grid().elevation()(1, 1));
+  // A new scan closes the previous one first.
+  Mapper two(g, params, false);
+  (void)two.integrate(cloud({0.0, 0.0}), {}, -1.0, std::size_t{0});
+  (void)two.integrate(cloud({0.002}), {}, -1.0, std::size_t{1});
+  two.finish();
+  EXPECT_EQ(two.grid().elevation()(1, 1), separate.grid().elevation()(1, 1));
+}

@@ -250,6 +250,23 @@ TEST(MapCommand, BoundsAndRangeCropAndCountEveryRecord) {
   EXPECT_GE(y["origin"][1].as<double>(), -0.5 - 1e-9);
 }
 
+TEST(MapCommand, PointsOnTheGridsEdgesAreMapped) {
+  // Three points in three 5 cm cells, two of them exactly on the grid's top or right edge. The
+  // grid was sized with floor(x/d), the points placed with floor((x − x0)/d), and the two
+  // disagreed: cells_known was 1 and elevation_max 0, with points_used 3.
+  TempDir tmp("travex-map-edge");
+  writeFile(tmp.path() / "edge.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+            "property double z\nend_header\n-0.5 -0.5 0\n0.3 0.3 1\n0.3 -0.5 2\n");
+  const fs::path out = tmp.path() / "map";
+  const RunResult r = travexMap({(tmp.path() / "edge.ply").string(), "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(s["cells_known"].get<int>(), 3);
+  EXPECT_DOUBLE_EQ(s["elevation_max"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(s["elevation_min"].get<double>(), 0.0);
+}
+
 std::string pcd(const std::string& body, int n, const std::string& data = "ascii") {
   return "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +
          std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +

@@ -146,7 +146,7 @@ class MapCommand : public Command {
           if (frame.cloud.empty()) return;
           const std::vector<float> variances =
               perception::heightVariances(frame.cloud, frame.cloud.T_frame_sensor, model);
-          mapper.integrate(frame.cloud, variances, ray_range);
+          mapper.integrate(frame.cloud, variances, ray_range, info.global_scan);
         });
     if (used == 0)
       throw InvalidInput(paths.front().string() +
@@ -240,16 +240,16 @@ class MapCommand : public Command {
                             formatNumber(points.min().y()) + "…" + formatNumber(points.max().y()) +
                             " in the map frame)");
     }
-    const double ix0 = std::floor(xy.min().x() / res), iy0 = std::floor(xy.min().y() / res);
-    const double ix1 = std::floor(xy.max().x() / res), iy1 = std::floor(xy.max().y() / res);
-    const double w = ix1 - ix0 + 1.0, h = iy1 - iy0 + 1.0;
+    const LatticeCover cx = coverInterval(xy.min().x(), xy.max().x(), res);
+    const LatticeCover cy = coverInterval(xy.min().y(), xy.max().y(), res);
+    const double w = cx.count, h = cy.count;
     if (w * h > max_cells_)
       throw InvalidConfig("--max-cells: the grid would have " + formatNumber(w) + " x " +
                           formatNumber(h) + " = " + formatNumber(w * h) + " cells, more than " +
                           formatNumber(max_cells_) + "; use a larger --cell-size or --bounds");
     GridGeometry g;
     g.resolution = res;
-    g.origin = Position2(ix0 * res, iy0 * res);
+    g.origin = Position2(cx.origin, cy.origin);
     g.width = static_cast<int>(w);
     g.height = static_cast<int>(h);
     return g;

@@ -65,4 +65,23 @@ struct GridGeometry {
   }
 };
 
+/// The cells of one axis of a lattice (edges at lattice + k·resolution) that cover [lo, hi],
+/// computed with cellAt's own arithmetic: floor((lo − origin)/d) is 0 and floor((hi − origin)/d)
+/// is count − 1. A grid sized as floor(hi/d) − floor(lo/d) + 1 instead lost points lying exactly
+/// on a cell edge (decimal coordinates, --bounds limits), where floor(x/d) and
+/// floor((x − origin)/d) disagree by one. `count` is a double so that callers can check a cell
+/// budget before converting to int.
+struct LatticeCover {
+  double origin = 0.0;  ///< [m] the first cell's lower edge
+  double count = 0.0;   ///< cells
+};
+[[nodiscard]] inline LatticeCover coverInterval(double lo, double hi, double resolution,
+                                                double lattice = 0.0) {
+  double k = std::floor((lo - lattice) / resolution);
+  double origin = lattice + resolution * k;
+  for (int i = 0; i < 2 && std::floor((lo - origin) / resolution) < 0.0; ++i)
+    origin = lattice + resolution * --k;
+  return {origin, std::floor((hi - origin) / resolution) + 1.0};
+}
+
 }  // namespace travex

@@ -27,12 +27,17 @@ class Mapper {
   /// grid. Points farther than max_range from the sensor origin are not added to either.
   /// @param height_variances σ_p² [m²] per point, or empty for the constant scan_variance
   /// @param max_range [m], ≤ 0: no limit
+  /// @param scan   the scan the cloud belongs to (FrameInfo::global_scan), for a reader's chunks:
+  ///        the elevation filter's end-of-cloud clamp (method-notes §1) then runs once per scan,
+  ///        when the next scan starts or in finish(), not after every chunk of 2²⁰ points. None:
+  ///        the cloud is a whole scan, clamped now.
   /// @return the number of points that fell into the grid.
   /// @throws InvalidInput when height_variances is neither empty nor one per point.
   std::size_t integrate(const perception::ColoredCloud& cloud_map,
-                        const std::vector<float>& height_variances, double max_range);
+                        const std::vector<float>& height_variances, double max_range,
+                        std::optional<std::size_t> scan = std::nullopt);
 
-  /// Recomputes passability (Eqs. 7–9) and the descriptors ta(ν) of the grid.
+  /// Ends the open scan, then recomputes passability (Eqs. 7–9) and the descriptors ta(ν).
   void finish();
 
   [[nodiscard]] const ElevationGrid& grid() const { return grid_; }
@@ -48,6 +53,7 @@ class Mapper {
  private:
   ElevationGrid grid_;
   std::optional<ColorOctree> octree_;
+  std::optional<std::size_t> open_scan_;  ///< a scan whose end-of-cloud clamp is pending
   double obstacle_roughness_;
   double hist_radius_;
   float scan_variance_;
