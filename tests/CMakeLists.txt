@@ -16,6 +16,7 @@ foreach(mod core perception mapping learning planning robot tools)
     target_link_libraries(test_${mod} PRIVATE travex::${mod} GTest::gtest_main)
   endif()
   target_include_directories(test_${mod} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(test_${mod} PRIVATE -Wall -Wextra -Wpedantic)
   target_compile_definitions(test_${mod} PRIVATE
     TRAVEX_SHARED_DATA="${TRAVEX_SHARED_DATA}"
     TRAVEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -4,7 +4,10 @@
 # planning. All three are built and installed side by side.
 file(GLOB_RECURSE tool_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 add_executable(travex-all ${tool_srcs})
-target_include_directories(travex-all PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# tests/ for the one header the benchmarks share with the tests: the E57 writer that makes
+# synthetic scans (perception/E57TestWriter.hpp, standard C++17, header-only).
+target_include_directories(travex-all PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+                                              ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(travex-all PRIVATE travex::robot CLI11::CLI11 benchmark::benchmark
                                          Threads::Threads)
 target_compile_options(travex-all PRIVATE -Wall -Wextra -Wpedantic)

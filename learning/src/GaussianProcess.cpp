@@ -365,7 +365,7 @@ void GaussianProcess::ensureSolved() const {
   const int k = z_valid_;
   if (k >= n) return;
   const int m = n - k;
-  auto tail = z_.segment(k, m);
+  Eigen::Ref<Eigen::VectorXd> tail = z_.segment(k, m);  // a view, not an expression
   tail = y_.segment(k, m).array() - options_.prior_mean;
   if (k > 0) tail.noalias() -= L_.block(k, 0, m, k) * z_.head(k);
   L_.block(k, k, m, m).triangularView<Eigen::Lower>().solveInPlace(tail);
@@ -401,7 +401,7 @@ void GaussianProcess::ensureQueries() const {
   const int k = v_valid_;
   if (k >= n) return;
   const int rows = n - k;
-  auto tail = V_.middleRows(k, rows);
+  Eigen::Ref<Eigen::MatrixXd> tail = V_.middleRows(k, rows);
   const double scale = -0.5 / (options_.length_scale * options_.length_scale);
   for (Eigen::Index j = 0; j < Q_.cols(); ++j)
     tail.col(j) = ((X_.middleCols(k, rows).colwise() - Q_.col(j))

@@ -339,7 +339,7 @@ struct BagReader::Impl {
     const std::string device = "/device_" + m[1].str();
     const std::string sensor = device + "/sensor_" + m[2].str();
     const std::string stream = sensor + "/" + m[3].str();
-    info.kind = BagInfo::Kind::kRealSense;
+    info.kind = BagInfo::Kind::RealSense;
     info.topic = depth_topic;
     const auto depth_info = first<sensor_msgs::CameraInfo>(stream + "/info/camera_info");
     if (!depth_info) fail("RealSense depth stream " + stream + " has no info/camera_info");
@@ -404,7 +404,7 @@ struct BagReader::Impl {
   }
 
   void openPointCloud2(const std::string& topic) {
-    info.kind = BagInfo::Kind::kPointCloud2;
+    info.kind = BagInfo::Kind::PointCloud2;
     info.topic = topic;
     rosbag::View view(bag, rosbag::TopicQuery(topic));
     for (const rosbag::MessageInstance& mi : view) frames.push_back(mi);
@@ -657,7 +657,7 @@ struct BagReader::Impl {
       const std::size_t index = next++;
       current_pos = uncolored_pos = 0;
       try {
-        if (info.kind == BagInfo::Kind::kRealSense)
+        if (info.kind == BagInfo::Kind::RealSense)
           decodeRealSense(index);
         else
           decodePointCloud2(index);
@@ -696,7 +696,7 @@ std::optional<ColoredCloud> BagReader::next(std::size_t max_points) {
 }
 
 std::optional<std::size_t> BagReader::recordsTotal() const {
-  if (impl_->info.kind != BagInfo::Kind::kRealSense) return std::nullopt;
+  if (impl_->info.kind != BagInfo::Kind::RealSense) return std::nullopt;
   const std::size_t frames =
       impl_->end > impl_->options.first_frame ? impl_->end - impl_->options.first_frame : 0;
   return frames * static_cast<std::size_t>(impl_->info.depth.width) * impl_->info.depth.height;

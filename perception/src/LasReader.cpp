@@ -153,8 +153,8 @@ LasReader::LasReader(const std::filesystem::path& path, Options options)
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr)
     throw InvalidInput(path.string() + ": cannot open LAS file: " + std::strerror(errno));
-  if (!header_.hasColor() || options_.color_depth != LasColorDepth::kAuto) {
-    depth_ = header_.hasColor() ? options_.color_depth : LasColorDepth::k8Bit;
+  if (!header_.hasColor() || options_.color_depth != LasColorDepth::Auto) {
+    depth_ = header_.hasColor() ? options_.color_depth : LasColorDepth::Bits8;
     return;
   }
   // Probe the colour fields: every record of a small file, else evenly spaced blocks.
@@ -180,7 +180,7 @@ LasReader::LasReader(const std::filesystem::path& path, Options options)
       done += count;
     }
   }
-  depth_ = max_value > 255 ? LasColorDepth::k16Bit : LasColorDepth::k8Bit;
+  depth_ = max_value > 255 ? LasColorDepth::Bits16 : LasColorDepth::Bits8;
 }
 
 LasReader::~LasReader() {
@@ -227,7 +227,7 @@ std::optional<ColoredCloud> LasReader::next(std::size_t max_points) {
     std::uint8_t rgb8[3];
     for (int k = 0; k < 3; ++k) {
       const std::uint16_t v = load<std::uint16_t>(p + layout.rgb + 2 * k);
-      if (depth_ == LasColorDepth::k16Bit) {
+      if (depth_ == LasColorDepth::Bits16) {
         rgb8[k] = static_cast<std::uint8_t>((v + 128u) / 257u);  // round(v·255/65535)
       } else if (v > 255) {
         rgb8[k] = 255;

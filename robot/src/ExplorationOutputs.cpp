@@ -239,7 +239,6 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
     json j = head;
     j["skipped"] = skipped;
     j["parameters"] = explorer.parameters().toJson();
-    fs::create_directories(out / "evaluation");
     writeTextAtomically(out / "evaluation" / "summary.json", j.dump(2) + "\n");
   }
 }

@@ -5,9 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
+#include "travex/core/Error.hpp"
 #include "travex/robot/World.hpp"
 
 namespace travex::robot {
@@ -123,8 +123,8 @@ void mergeTops(const Layer& z, std::vector<Quad>& out, std::vector<float>& quad_
 TerrainScene::TerrainScene(const World& world) : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice("threads=1,verbose=0");
   if (!impl_->device)
-    throw std::runtime_error("Embree: cannot create a device (error " +
-                             std::to_string(rtcGetDeviceError(nullptr)) + ")");
+    throw Error("Embree: cannot create a device (error " +
+                std::to_string(rtcGetDeviceError(nullptr)) + ")");
   const GridGeometry& g = world.geometry();
   const Layer& z = world.elevation();
   impl_->origin = Eigen::Vector3d(g.origin.x(), g.origin.y(), 0.0);
@@ -223,7 +223,7 @@ TerrainScene::TerrainScene(const World& world) : impl_(std::make_unique<Impl>())
   rtcReleaseGeometry(geom);
   rtcCommitScene(impl_->scene);
   if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
-    throw std::runtime_error("Embree: building the terrain scene failed");
+    throw Error("Embree: building the terrain scene failed");
 }
 
 TerrainScene::~TerrainScene() = default;

@@ -73,7 +73,9 @@ Layer readLayerTiff(const std::filesystem::path& file, int W, int H) {
 }  // namespace
 
 void NavigationModel::save(const std::filesystem::path& dir) const {
-  std::filesystem::create_directories(dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InvalidInput(dir.string() + ": cannot create folder: " + ec.message());
   YAML::Emitter y;
   y << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "travex-navigation-model"
     << YAML::Key << "version" << YAML::Value << kNavigationVersion << YAML::Key << "resolution"

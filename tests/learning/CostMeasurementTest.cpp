@@ -235,7 +235,7 @@ TEST(CostMeasurement, BadSamplesThrow) {
   CostMeasurement m(grid(), smallProfile());
   CostSample s;
   s.time = 1.0;
-  m.addSample(s);
+  (void)m.addSample(s);
   s.time = 0.5;
   EXPECT_THROW(m.addSample(s), travex::InvalidInput);
   s.time = 2.0;

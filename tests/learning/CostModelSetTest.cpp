@@ -43,7 +43,7 @@ void sample(CostModelSet& set, int gait, bool green) {
       o.cell = CellIndex(ix, iy);
       o.gait = gait;
       o.cost = lt::transformedCost(speedFraction(gait, green));
-      set.insertMeasurement(o);
+      (void)set.insertMeasurement(o);
     }
   }
 }
@@ -97,7 +97,7 @@ TEST(CostModelSet, BestGaitAndCostPerCellEq13) {
   EXPECT_THROW((void)set.model(2), travex::InvalidInput);
   CostObservation o;
   o.gait = 5;
-  EXPECT_THROW(set.insertMeasurement(o), travex::InvalidInput);
+  EXPECT_THROW((void)set.insertMeasurement(o), travex::InvalidInput);
 }
 
 TEST(CostModelSet, LearnsFromSimulatedSamplingRuns) {
@@ -124,7 +124,7 @@ TEST(CostModelSet, LearnsFromSimulatedSamplingRuns) {
           s.gait = gait;
           if (auto o = meter.addSample(s)) {
             ++measurements;
-            set.insertMeasurement(*o);
+            (void)set.insertMeasurement(*o);
           }
           p.x() += 0.05 * v_max * speedFraction(gait, green);
         }
@@ -212,7 +212,7 @@ TEST(CostModelSet, SaveLoadRoundTripReproducesThePlanningCosts) {
   const DescriptorTable table = lt::twoTerrainTable();
   CostModelSet set = learnedSet(table);
   // A measurement stored after the last learn(): the store now differs from the GP's learning set.
-  set.model(kTall).storeMeasurement(CellIndex(60, 55), 9.0);
+  (void)set.model(kTall).storeMeasurement(CellIndex(60, 55), 9.0);
   const fs::path dir = freshDir("roundtrip");
   set.save(dir);
   ASSERT_TRUE(fs::exists(dir / "cost_model.json"));

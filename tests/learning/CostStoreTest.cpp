@@ -48,7 +48,9 @@ TEST(CostStore, SpreadsToTheEightNeighbourhood) {
       const bool first = std::abs(x - 4) <= 1 && std::abs(y - 3) <= 1;
       const bool second = std::abs(x - 5) <= 1 && std::abs(y - 3) <= 1;
       EXPECT_EQ(store.counts()(x, y), (first ? 1 : 0) + (second ? 1 : 0)) << x << "," << y;
-      if (!first && !second) EXPECT_TRUE(std::isnan(store.costLayer()(x, y)));
+      if (!first && !second) {
+        EXPECT_TRUE(std::isnan(store.costLayer()(x, y)));
+      }
     }
   EXPECT_NEAR(store.costLayer()(3, 3), 2.0, 1e-6);                      // first only
   EXPECT_NEAR(store.costLayer()(6, 3), 4.0, 1e-6);                      // second only
@@ -90,7 +92,9 @@ TEST(CostStore, StateRoundTrip) {
                                               store.varianceState(), counts);
   EXPECT_EQ(copy.measuredCells(), store.measuredCells());
   for (int i = 0; i < grid().size(); ++i)
-    if (store.has(i)) EXPECT_EQ(copy.cost(i), store.cost(i));
+    if (store.has(i)) {
+      EXPECT_EQ(copy.cost(i), store.cost(i));
+    }
   std::vector<double> bad = store.costState();
   bad[static_cast<std::size_t>(grid().linear(2, 2))] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(CostStore::fromState(grid(), store.options(), bad, store.varianceState(), counts),

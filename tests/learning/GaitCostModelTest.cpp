@@ -214,7 +214,8 @@ TEST(GaitCostModel, SmallClassWithoutUnmeasuredCellsIsPruned) {
   GaitCostModel m(g, paperOptions(), "fast");
   travex::Rng rng = travex::makeRng(3, "learning");
   for (int iy : {8, 40, 50}) walkRow(m, iy, 4, 70, lt::transformedCost(1.0));
-  for (int k = 0; k < 3; ++k) m.insertMeasurement(CellIndex(23, 23), lt::transformedCost(0.5));
+  for (int k = 0; k < 3; ++k)
+    (void)m.insertMeasurement(CellIndex(23, 23), lt::transformedCost(0.5));
   for (int k = 0; k < 4; ++k) m.update(table, rng);  // the patch's neurons mature over batches
   const auto* red = classAt(m, 22, 22);
   ASSERT_NE(red, nullptr);
@@ -248,7 +249,7 @@ TEST(GaitCostModel, IncrementalLearningMatchesOneShotAndMergingIsExact) {
       const CellIndex c(static_cast<int>(travex::uniformIndex(rng, 80)),
                         static_cast<int>(travex::uniformIndex(rng, 60)));
       const double z = 1.0 + 10.0 * travex::uniform01(rng);
-      for (GaitCostModel* m : {&inc, &once, &plain}) m->storeMeasurement(c, z);
+      for (GaitCostModel* m : {&inc, &once, &plain}) (void)m->storeMeasurement(c, z);
     }
     inc.learn(noisy);
   }
@@ -274,13 +275,13 @@ TEST(GaitCostModel, IncrementalLearningMatchesOneShotAndMergingIsExact) {
 TEST(GaitCostModel, RegressorOnlyFromMinLearningSetUp) {
   const DescriptorTable table = lt::twoTerrainTable();
   GaitCostModel m(table.geometry(), paperOptions());
-  m.insertMeasurement(CellIndex(10, 10), 1.0);  // 9 cells
-  m.insertMeasurement(CellIndex(13, 10), 1.0);  // 18 cells
+  (void)m.insertMeasurement(CellIndex(10, 10), 1.0);  // 9 cells
+  (void)m.insertMeasurement(CellIndex(13, 10), 1.0);  // 18 cells
   m.learn(table);
   EXPECT_EQ(m.learningSetSize(), 18u);
   EXPECT_FALSE(m.learned());
   EXPECT_TRUE(m.regressor().empty());
-  m.insertMeasurement(CellIndex(16, 10), 1.0);  // 27 ≥ n_L^min = 25
+  (void)m.insertMeasurement(CellIndex(16, 10), 1.0);  // 27 ≥ n_L^min = 25
   m.learn(table);
   EXPECT_TRUE(m.learned());
   EXPECT_EQ(m.learningSetSize(), 27u);
@@ -305,7 +306,7 @@ TEST(GaitCostModel, BadInputThrowsAndTheModelStaysUsable) {
       other, lt::makeDescriptorLayers(other, [](int, int) { return lt::pureBin(0); }));
   EXPECT_THROW(m.learn(wrong_grid), travex::InvalidInput);
   EXPECT_THROW(m.update(wrong_grid, rng), travex::InvalidInput);
-  EXPECT_THROW(m.insertMeasurement(CellIndex(3, 3), std::numeric_limits<double>::quiet_NaN()),
+  EXPECT_THROW((void)m.insertMeasurement(CellIndex(3, 3), std::numeric_limits<double>::quiet_NaN()),
                travex::InvalidInput);
   EXPECT_EQ(m.store().measuredCells(), stored);
   EXPECT_TRUE(m.learned());

@@ -121,11 +121,11 @@ TEST(ElevationGrid, KalmanSequenceMatchesClosedForm) {
 TEST(ElevationGrid, VarianceIsClampedAfterTheCloud) {
   const auto g = geometry();
   ElevationGrid grid(g, {});
-  for (int k = 0; k < 50; ++k) grid.addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, nullptr, 0.0);
+  for (int k = 0; k < 50; ++k) (void)grid.addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, nullptr, 0.0);
   EXPECT_NEAR(grid.elevationVariance()(1, 1), 2e-6f, 1e-9f);  // before the clamp
   grid.endCloud();
   EXPECT_FLOAT_EQ(grid.elevationVariance()(1, 1), 9e-6f);
-  grid.addPoint(cellPoint(g, 2, 2, 0.0), 1e-2f, nullptr, 0.0);
+  (void)grid.addPoint(cellPoint(g, 2, 2, 0.0), 1e-2f, nullptr, 0.0);
   grid.endCloud();
   EXPECT_FLOAT_EQ(grid.elevationVariance()(2, 2), 9e-4f);
 }
@@ -134,13 +134,13 @@ TEST(ElevationGrid, GateRejectsAnOutlierAndAPersistentChangePasses) {
   const auto g = geometry();
   ElevationGridOptions opt;
   ElevationGrid grid(g, opt);
-  for (int k = 0; k < 5; ++k) grid.addPoint(cellPoint(g, 4, 4, 0.0), 1e-4f, nullptr, 0.0);
+  for (int k = 0; k < 5; ++k) (void)grid.addPoint(cellPoint(g, 4, 4, 0.0), 1e-4f, nullptr, 0.0);
   grid.endCloud();
   const float var0 = grid.elevationVariance()(4, 4);
   EXPECT_NEAR(var0, 2e-5f, 1e-9f);
   // A later scan (beyond scanning_duration) with one outlier 1 m up: rejected by the gate, the
   // variance grows by multi_height_noise.
-  grid.addPoint(cellPoint(g, 4, 4, 1.0), 1e-4f, nullptr, 5.0);
+  (void)grid.addPoint(cellPoint(g, 4, 4, 1.0), 1e-4f, nullptr, 5.0);
   grid.endCloud();
   EXPECT_NEAR(grid.elevation()(4, 4), 0.0f, 1e-6f);
   EXPECT_NEAR(grid.elevationVariance()(4, 4), var0 + 9e-6f, 1e-9f);
@@ -150,7 +150,7 @@ TEST(ElevationGrid, GateRejectsAnOutlierAndAPersistentChangePasses) {
   int scans = 0;
   for (; scans < 500 && std::abs(grid.elevation()(4, 4) - 0.3f) > 1e-3f; ++scans) {
     for (int k = 0; k < 4; ++k)
-      grid.addPoint(cellPoint(g, 4, 4, 0.3), 1e-4f, nullptr, 10.0 + 2.0 * scans);
+      (void)grid.addPoint(cellPoint(g, 4, 4, 0.3), 1e-4f, nullptr, 10.0 + 2.0 * scans);
     grid.endCloud();
   }
   EXPECT_LT(scans, 500);
@@ -166,12 +166,12 @@ TEST(ElevationGrid, SameScanKeepsTheTopSurface) {
   ElevationGrid grid(g, {});
   const Rgb8 ground{100, 100, 100}, top{200, 30, 30};
   // Lower first, then higher, then lower again, all in one scan.
-  grid.addPoint(cellPoint(g, 3, 3, 0.0), 1e-4f, &ground, 0.0);
-  grid.addPoint(cellPoint(g, 3, 3, 0.5), 1e-4f, &top, 0.1);
-  grid.addPoint(cellPoint(g, 3, 3, 0.0), 1e-4f, &ground, 0.2);
+  (void)grid.addPoint(cellPoint(g, 3, 3, 0.0), 1e-4f, &ground, 0.0);
+  (void)grid.addPoint(cellPoint(g, 3, 3, 0.5), 1e-4f, &top, 0.1);
+  (void)grid.addPoint(cellPoint(g, 3, 3, 0.0), 1e-4f, &ground, 0.2);
   // Higher first, then lower.
-  grid.addPoint(cellPoint(g, 5, 3, 0.5), 1e-4f, &top, 0.0);
-  grid.addPoint(cellPoint(g, 5, 3, 0.0), 1e-4f, &ground, 0.1);
+  (void)grid.addPoint(cellPoint(g, 5, 3, 0.5), 1e-4f, &top, 0.0);
+  (void)grid.addPoint(cellPoint(g, 5, 3, 0.0), 1e-4f, &ground, 0.1);
   grid.endCloud();
   EXPECT_NEAR(grid.elevation()(3, 3), 0.5f, 1e-6f);
   EXPECT_NEAR(grid.elevation()(5, 3), 0.5f, 1e-6f);
@@ -246,7 +246,7 @@ TEST(ElevationGrid, Stats) {
   EXPECT_EQ(grid.stats().cells_known, 0u);
   EXPECT_EQ(grid.stats().passable_fraction, 0.0);
   for (int ix = 0; ix < 4; ++ix)
-    grid.addPoint(cellPoint(g, ix, 0, ix == 3 ? 1.0 : -0.5), 1e-4f, nullptr, 0.0);
+    (void)grid.addPoint(cellPoint(g, ix, 0, ix == 3 ? 1.0 : -0.5), 1e-4f, nullptr, 0.0);
   grid.endCloud();
   grid.updatePassability(0.25);
   const auto st = grid.stats();
@@ -260,8 +260,8 @@ TEST(ElevationGrid, Stats) {
 TEST(ElevationGrid, RoughnessUsesKnownNeighboursOnly) {
   const auto g = geometry(5, 5);
   ElevationGrid grid(g, {});
-  grid.addPoint(cellPoint(g, 2, 2, 1.0), 1e-4f, nullptr, 0.0);
-  grid.addPoint(cellPoint(g, 3, 2, 1.1), 1e-4f, nullptr, 0.0);
+  (void)grid.addPoint(cellPoint(g, 2, 2, 1.0), 1e-4f, nullptr, 0.0);
+  (void)grid.addPoint(cellPoint(g, 3, 2, 1.1), 1e-4f, nullptr, 0.0);
   grid.endCloud();
   grid.updatePassability(0.25);
   EXPECT_NEAR(grid.roughness()(2, 2), 0.1f, 1e-6f);
@@ -270,7 +270,7 @@ TEST(ElevationGrid, RoughnessUsesKnownNeighboursOnly) {
   EXPECT_TRUE(std::isnan(grid.passability()(1, 1)));
   // A lone known cell has no step to any known neighbour.
   ElevationGrid lone(g, {});
-  lone.addPoint(cellPoint(g, 0, 0, 3.0), 1e-4f, nullptr, 0.0);
+  (void)lone.addPoint(cellPoint(g, 0, 0, 3.0), 1e-4f, nullptr, 0.0);
   lone.updatePassability(0.25);
   EXPECT_EQ(lone.roughness()(0, 0), 0.0f);
 }
@@ -282,9 +282,9 @@ TEST(ElevationGrid, ColorFirstAndMean) {
   ElevationGrid a(g, first), b(g, mean);
   const Rgb8 c1{100, 50, 0}, c2{200, 150, 100};
   for (auto* grid : {&a, &b}) {
-    grid->addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, &c1, 0.0);
-    grid->addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, nullptr, 0.0);  // colourless: no effect
-    grid->addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, &c2, 0.0);
+    (void)grid->addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, &c1, 0.0);
+    (void)grid->addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, nullptr, 0.0);  // colourless: no effect
+    (void)grid->addPoint(cellPoint(g, 1, 1, 0.0), 1e-4f, &c2, 0.0);
     grid->endCloud();
   }
   EXPECT_EQ(a.colorR()(1, 1), 100.0f);
@@ -300,9 +300,9 @@ TEST(ElevationGrid, WhiteIsAColourNotUnobserved) {
   const auto g = geometry();
   ElevationGrid grid(g, {});
   const Rgb8 white{255, 255, 255}, red{200, 20, 20};
-  grid.addPoint(cellPoint(g, 2, 2, 0.0), 1e-4f, &white, 0.0);
-  grid.addPoint(cellPoint(g, 2, 2, 0.0), 1e-4f, &red, 0.0);  // first mode: white stays
-  grid.addPoint(cellPoint(g, 3, 2, 0.0), 1e-4f, nullptr, 0.0);
+  (void)grid.addPoint(cellPoint(g, 2, 2, 0.0), 1e-4f, &white, 0.0);
+  (void)grid.addPoint(cellPoint(g, 2, 2, 0.0), 1e-4f, &red, 0.0);  // first mode: white stays
+  (void)grid.addPoint(cellPoint(g, 3, 2, 0.0), 1e-4f, nullptr, 0.0);
   grid.endCloud();
   EXPECT_TRUE(grid.hasColor(2, 2));
   EXPECT_EQ(grid.colorR()(2, 2), 255.0f);
@@ -381,7 +381,7 @@ TEST(ElevationGrid, AssumeKnownAndFirstMeasurementReplacesIt) {
   EXPECT_FALSE(grid.hasColor(6, 6));
   grid.assumeKnown(CellIndex(-1, 6), 0.2f);  // outside: ignored
   EXPECT_EQ(grid.knownCount(), 1u);
-  grid.addPoint(cellPoint(g, 6, 6, 0.5), 1e-4f, nullptr, 0.0);
+  (void)grid.addPoint(cellPoint(g, 6, 6, 0.5), 1e-4f, nullptr, 0.0);
   grid.endCloud();
   EXPECT_NEAR(grid.elevation()(6, 6), 0.5f, 1e-6f);
   EXPECT_EQ(grid.observations()(6, 6), 1.0f);
@@ -429,7 +429,9 @@ TEST(ElevationGrid, LayersRoundTrip) {
   for (int iy = 0; iy < g.height; ++iy)
     for (int ix = 0; ix < g.width; ++ix) {
       EXPECT_EQ(copy.hasColor(ix, iy), grid.hasColor(ix, iy));
-      if (grid.isKnown(ix, iy)) EXPECT_EQ(copy.elevation()(ix, iy), grid.elevation()(ix, iy));
+      if (grid.isKnown(ix, iy)) {
+        EXPECT_EQ(copy.elevation()(ix, iy), grid.elevation()(ix, iy));
+      }
     }
   EXPECT_EQ(copy.unobservable()(1, 29), 1.0f);
   auto bad = grid.layers();

@@ -38,7 +38,7 @@ ElevationGrid sampleGrid() {
       if ((ix * 3 + iy) % 5 == 0) continue;  // unknown holes
       const Position2 p = g.center(ix, iy);
       const Rgb8 c{static_cast<std::uint8_t>(20 * ix), static_cast<std::uint8_t>(30 * iy), 255};
-      grid.addPoint({p.x(), p.y(), 0.01 * ix + 0.1 * iy}, 1e-4f, ix == 4 ? nullptr : &c, 0.0);
+      (void)grid.addPoint({p.x(), p.y(), 0.01 * ix + 0.1 * iy}, 1e-4f, ix == 4 ? nullptr : &c, 0.0);
     }
   grid.endCloud();
   grid.markUnobservable(CellIndex(0, 0));

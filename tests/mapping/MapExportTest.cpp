@@ -211,7 +211,9 @@ TEST(MapExport, MapServerPgmAndYamlClassifyCellsAsMapServerReadsThem) {
         EXPECT_TRUE(free);
       }
       EXPECT_EQ(std::isnan(pi), iy == 3);
-      if (iy < 3) EXPECT_EQ(pi == 0.0f, ix == 3 || ix == 4);
+      if (iy < 3) {
+        EXPECT_EQ(pi == 0.0f, ix == 3 || ix == 4);
+      }
     }
 }
 

@@ -50,7 +50,7 @@ TEST(Render, GridRenderingsAndFiles) {
   for (int iy = 0; iy < 3; ++iy)
     for (int ix = 0; ix < 6; ++ix) {
       const auto p = g.center(ix, iy);
-      grid.addPoint({p.x(), p.y(), ix == 5 ? 1.0 : 0.0}, 1e-4f, ix < 3 ? &white : &red, 0.0);
+      (void)grid.addPoint({p.x(), p.y(), ix == 5 ? 1.0 : 0.0}, 1e-4f, ix < 3 ? &white : &red, 0.0);
     }
   grid.endCloud();
   grid.updatePassability(0.25);

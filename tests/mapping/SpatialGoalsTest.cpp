@@ -29,7 +29,7 @@ ElevationGrid makeGrid(const GridGeometry& g, const std::function<double(int, in
       const double z = height(ix, iy);
       if (std::isnan(z)) continue;
       const Position2 p = g.center(ix, iy);
-      grid.addPoint({p.x(), p.y(), z}, 1e-4f, nullptr, 0.0);
+      (void)grid.addPoint({p.x(), p.y(), z}, 1e-4f, nullptr, 0.0);
     }
   grid.endCloud();
   return grid;
@@ -252,7 +252,7 @@ TEST(SpatialGoals, AnObstacleTopBlocksWithoutTheTwoSigmaTolerance) {
   for (int iy = 0; iy < g.height; ++iy)
     for (int ix = 0; ix <= 25; ++ix) {
       const Position2 p = g.center(ix, iy);
-      grid.addPoint({p.x(), p.y(), ix == 25 ? 0.15 : 0.0}, 1e-3f, nullptr, 0.0);
+      (void)grid.addPoint({p.x(), p.y(), ix == 25 ? 0.15 : 0.0}, 1e-3f, nullptr, 0.0);
     }
   grid.endCloud();
   SpatialGoalOptions opt;
@@ -348,8 +348,12 @@ TEST(SpatialGoals, UnknownCellsOutsideTheBoundsNeverCount) {
   for (int iy = 0; iy < g.height; ++iy)
     for (int ix = 0; ix < g.width; ++ix) {
       const bool inside = g.center(ix, iy).x() <= 2.0;
-      if (!inside) EXPECT_EQ(goals.cellGain()(ix, iy), 0.0f) << ix;
-      if (inside && ix >= 16) EXPECT_GT(goals.cellGain()(ix, iy), 0.0f) << ix;
+      if (!inside) {
+        EXPECT_EQ(goals.cellGain()(ix, iy), 0.0f) << ix;
+      }
+      if (inside && ix >= 16) {
+        EXPECT_GT(goals.cellGain()(ix, iy), 0.0f) << ix;
+      }
       if ((ix - 14) * (ix - 14) + (iy - 10) * (iy - 10) <= 100)
         expected += goals.cellGain()(ix, iy);
     }

@@ -129,7 +129,7 @@ TEST(BagReader, RealSenseSampleHasTheStreamsOfSourceMd) {
   REQUIRE_SAMPLE();
   BagReader r(kBag);
   const BagInfo& info = r.info();
-  EXPECT_EQ(info.kind, BagInfo::Kind::kRealSense);
+  EXPECT_EQ(info.kind, BagInfo::Kind::RealSense);
   EXPECT_EQ(info.topic, "/device_0/sensor_0/Depth_0/image/data");
   EXPECT_EQ(info.color_topic, "/device_0/sensor_1/Color_0/image/data");
   EXPECT_EQ(info.frames, 2u);
@@ -422,7 +422,7 @@ TEST(BagReader, PointCloud2FramesWithPackedColourAndIntensity) {
     w.close();
   }
   BagReader r(path);
-  EXPECT_EQ(r.info().kind, BagInfo::Kind::kPointCloud2);
+  EXPECT_EQ(r.info().kind, BagInfo::Kind::PointCloud2);
   EXPECT_EQ(r.info().topic, "/points");
   EXPECT_EQ(r.info().frames, 3u);
   const auto frames = framesOf(r, 400);

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <map>
 
-#include "E57TestWriter.hpp"
 #include "TestFiles.hpp"
+#include "perception/E57TestWriter.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/perception/CloudSource.hpp"
 #include "travex/perception/E57Reader.hpp"

@@ -6,6 +6,7 @@
 // invalid states, odd bit widths, rotations).
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -20,35 +21,33 @@
 
 namespace travex::test {
 
-__extension__ using E57Uint128 = unsigned __int128;
-
 struct E57Field {
-  enum class Kind { kFloat32, kFloat64, kInteger, kScaledInteger };
+  enum class Kind { Float32, Float64, Integer, ScaledInteger };
   std::string name;
-  Kind kind = Kind::kFloat64;
+  Kind kind = Kind::Float64;
   std::int64_t minimum = 0, maximum = 0;  ///< integers: the stored range
   double scale = 1.0, offset = 0.0;       ///< ScaledInteger
   std::vector<double> values;             ///< the value of every record (scaled for ScaledInteger)
 
   static E57Field float64(std::string n, std::vector<double> v) {
-    return {std::move(n), Kind::kFloat64, 0, 0, 1.0, 0.0, std::move(v)};
+    return {std::move(n), Kind::Float64, 0, 0, 1.0, 0.0, std::move(v)};
   }
   static E57Field float32(std::string n, std::vector<double> v) {
-    return {std::move(n), Kind::kFloat32, 0, 0, 1.0, 0.0, std::move(v)};
+    return {std::move(n), Kind::Float32, 0, 0, 1.0, 0.0, std::move(v)};
   }
   static E57Field integer(std::string n, std::int64_t lo, std::int64_t hi, std::vector<double> v) {
-    return {std::move(n), Kind::kInteger, lo, hi, 1.0, 0.0, std::move(v)};
+    return {std::move(n), Kind::Integer, lo, hi, 1.0, 0.0, std::move(v)};
   }
   static E57Field scaled(std::string n, std::int64_t lo, std::int64_t hi, double scale,
                          double offset, std::vector<double> v) {
-    return {std::move(n), Kind::kScaledInteger, lo, hi, scale, offset, std::move(v)};
+    return {std::move(n), Kind::ScaledInteger, lo, hi, scale, offset, std::move(v)};
   }
 
   [[nodiscard]] unsigned bits() const {
     switch (kind) {
-      case Kind::kFloat32:
+      case Kind::Float32:
         return 32;
-      case Kind::kFloat64:
+      case Kind::Float64:
         return 64;
       default: {
         const std::uint64_t span =
@@ -60,21 +59,21 @@ struct E57Field {
   /// The raw unsigned record value written to the bytestream.
   [[nodiscard]] std::uint64_t raw(std::size_t i) const {
     switch (kind) {
-      case Kind::kFloat32: {
+      case Kind::Float32: {
         const float f = static_cast<float>(values[i]);
         std::uint32_t u;
         std::memcpy(&u, &f, 4);
         return u;
       }
-      case Kind::kFloat64: {
+      case Kind::Float64: {
         std::uint64_t u;
         std::memcpy(&u, &values[i], 8);
         return u;
       }
-      case Kind::kInteger:
+      case Kind::Integer:
         return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::llround(values[i]))) -
                static_cast<std::uint64_t>(minimum);
-      case Kind::kScaledInteger:
+      case Kind::ScaledInteger:
         return static_cast<std::uint64_t>(std::llround((values[i] - offset) / scale)) -
                static_cast<std::uint64_t>(minimum);
     }
@@ -85,16 +84,16 @@ struct E57Field {
     s.precision(17);
     s << "<" << name;
     switch (kind) {
-      case Kind::kFloat32:
+      case Kind::Float32:
         s << " type=\"Float\" precision=\"single\"";
         break;
-      case Kind::kFloat64:
+      case Kind::Float64:
         s << " type=\"Float\"";
         break;
-      case Kind::kInteger:
+      case Kind::Integer:
         s << " type=\"Integer\" minimum=\"" << minimum << "\" maximum=\"" << maximum << "\"";
         break;
-      case Kind::kScaledInteger:
+      case Kind::ScaledInteger:
         s << " type=\"ScaledInteger\" minimum=\"" << minimum << "\" maximum=\"" << maximum
           << "\" scale=\"" << scale << "\" offset=\"" << offset << "\"";
         break;
@@ -143,19 +142,24 @@ inline std::vector<unsigned char> writeE57(const std::string& path,
     for (const E57Field& f : scan.fields) {
       std::vector<unsigned char> bytes;
       const unsigned bits = f.bits();
-      E57Uint128 acc = 0;
-      unsigned used = 0;
+      unsigned cur = 0;   // the byte being filled
+      unsigned used = 0;  // its bits already set
       for (std::size_t i = 0; i < f.values.size(); ++i) {
-        if (bits == 0) continue;
-        acc |= static_cast<E57Uint128>(f.raw(i)) << used;
-        used += bits;
-        while (used >= 8) {
-          bytes.push_back(static_cast<unsigned char>(acc & 0xFF));
-          acc >>= 8;
-          used -= 8;
+        std::uint64_t v = f.raw(i);
+        for (unsigned left = bits; left > 0;) {
+          const unsigned take = std::min(left, 8u - used);
+          cur |= static_cast<unsigned>(v & ((1u << take) - 1u)) << used;
+          v >>= take;
+          left -= take;
+          used += take;
+          if (used == 8) {
+            bytes.push_back(static_cast<unsigned char>(cur));
+            cur = 0;
+            used = 0;
+          }
         }
       }
-      if (used > 0) bytes.push_back(static_cast<unsigned char>(acc & 0xFF));
+      if (used > 0) bytes.push_back(static_cast<unsigned char>(cur));
       streams.push_back(std::move(bytes));
     }
     const std::size_t header_at = logical.size();

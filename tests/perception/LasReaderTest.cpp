@@ -94,20 +94,20 @@ TEST(LasReader, SamplesReadWithSourceMdCountsExtentsAndColourDepths) {
       // simple.las: 8-bit values (max 249) in the 16-bit fields: kept as they are.
       {"simple.las",
        {1065,
-        LasColorDepth::k8Bit,
+        LasColorDepth::Bits8,
         249,
         {635619.85, 848899.70, 406.59},
         {638982.55, 853535.43, 586.38}}},
       // sample_c.las: true 16-bit colour, max 54272 → round(54272·255/65535) = 211.
       {"sample_c.las",
        {14408,
-        LasColorDepth::k16Bit,
+        LasColorDepth::Bits16,
         211,
         {674521.92, 1206740.08, 627.53},
         {674605.32, 1206814.96, 656.23}}},
       {"warsaw_small.las",
        {3000,
-        LasColorDepth::k16Bit,
+        LasColorDepth::Bits16,
         -1,
         {639913.26, 485143.14, 84.70},
         {639946.75, 485175.91, 104.55}}},
@@ -128,7 +128,9 @@ TEST(LasReader, SamplesReadWithSourceMdCountsExtentsAndColourDepths) {
     EXPECT_EQ(r.recordsRead(), want.points);
     EXPECT_EQ(r.rejected().total(), 0u);
     EXPECT_EQ(r.colorClamped(), 0u);
-    if (want.max_channel >= 0) EXPECT_EQ(maxChannel(a.cloud), want.max_channel);
+    if (want.max_channel >= 0) {
+      EXPECT_EQ(maxChannel(a.cloud), want.max_channel);
+    }
     EXPECT_GT(maxChannel(a.cloud), 100);  // never the 1/257 darkening of 8-bit values
     // The header bounds (SOURCE.md's extents) hold every point, and are reached.
     Eigen::Vector3d lo = a.cloud.points[0], hi = lo;
@@ -213,10 +215,11 @@ TEST(LasReader, EveryVersionAndPointFormatReadsTheSamePoints) {
       for (std::size_t i = 0; i < pts.size(); ++i) {
         ASSERT_LE((a.cloud.points[i] - pts[i].p).cwiseAbs().maxCoeff(), 1e-6) << i;
         ASSERT_FLOAT_EQ(a.cloud.intensities[i], static_cast<float>(pts[i].intensity / 65535.0));
-        if (color)
+        if (color) {
           ASSERT_TRUE(a.cloud.colors[i] == (Rgb8{static_cast<std::uint8_t>(pts[i].r),
                                                  static_cast<std::uint8_t>(pts[i].g),
                                                  static_cast<std::uint8_t>(pts[i].b)}));
+        }
       }
     }
   }
@@ -245,7 +248,7 @@ TEST(LasReader, SixteenBitColourIsScaledAndEightBitColourIsKept) {
   pts[3].r = 128;
   writeLas(tmp.file("c16.las"), pts);
   LasReader r16(tmp.file("c16.las"));
-  EXPECT_EQ(r16.colorDepth(), LasColorDepth::k16Bit);
+  EXPECT_EQ(r16.colorDepth(), LasColorDepth::Bits16);
   const All a = readAll(r16);
   EXPECT_EQ(a.cloud.colors[0].r, 255);
   EXPECT_EQ(a.cloud.colors[1].r, 254);
@@ -257,13 +260,13 @@ TEST(LasReader, SixteenBitColourIsScaledAndEightBitColourIsKept) {
     pts[i].r = pts[i].g = pts[i].b = static_cast<std::uint16_t>(60 * i + 10);
   writeLas(tmp.file("c8.las"), pts);
   LasReader r8(tmp.file("c8.las"));
-  EXPECT_EQ(r8.colorDepth(), LasColorDepth::k8Bit);
+  EXPECT_EQ(r8.colorDepth(), LasColorDepth::Bits8);
   const All b = readAll(r8);
   for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(b.cloud.colors[i].g, 60 * i + 10);
 
   // Forcing 16-bit on the 8-bit file darkens it (the option is honoured).
   LasReader::Options force;
-  force.color_depth = LasColorDepth::k16Bit;
+  force.color_depth = LasColorDepth::Bits16;
   LasReader rf(tmp.file("c8.las"), force);
   const All c = readAll(rf);
   EXPECT_EQ(c.cloud.colors[3].g, 1);  // 190/257 → 1
@@ -279,13 +282,13 @@ TEST(LasReader, ColourDetectionSamplesLargeFilesAndClampsLateOutliers) {
   LasReader::Options probe;
   probe.color_probe_records = 64;
   LasReader sampled(tmp.file("late.las"), probe);
-  EXPECT_EQ(sampled.colorDepth(), LasColorDepth::k8Bit);
+  EXPECT_EQ(sampled.colorDepth(), LasColorDepth::Bits8);
   const All a = readAll(sampled);
   EXPECT_EQ(a.cloud.colors[4321].g, 255);
   EXPECT_EQ(sampled.colorClamped(), 1u);
   // With the default probe (every record of a file up to 2^20 points) it is found: 16-bit.
   LasReader full(tmp.file("late.las"));
-  EXPECT_EQ(full.colorDepth(), LasColorDepth::k16Bit);
+  EXPECT_EQ(full.colorDepth(), LasColorDepth::Bits16);
   EXPECT_EQ(full.colorClamped(), 0u);
 }
 

@@ -59,6 +59,7 @@ GtspInstance randomInstance(int sets, int max_k, Kind kind, std::uint64_t seed) 
           c = std::floor(d + 0.5);
           break;
         case Kind::Asymmetric:
+        case Kind::NonMetric:  // (it fell through the switch with every weight 0: -Wswitch)
           c = static_cast<double>(travex::uniformIndex(rng, 1000));
           break;
         case Kind::OpenPath:

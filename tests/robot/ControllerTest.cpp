@@ -115,7 +115,9 @@ TEST(Controller, ForwardSamplingHoldsItsGaitAndEnds) {
   int steps = 0;
   while (c.samplingActive() && sim.now() < 100) {
     cycle(c, sim);
-    if (c.samplingActive()) EXPECT_EQ(sim.lastMotion().gait, 0);
+    if (c.samplingActive()) {
+      EXPECT_EQ(sim.lastMotion().gait, 0);
+    }
     ++steps;
   }
   EXPECT_FALSE(c.samplingActive());

@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
-#include "../tools/RunTravex.hpp"
+#include "tools/RunTravex.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/robot/Figures.hpp"
 

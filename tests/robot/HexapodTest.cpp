@@ -89,7 +89,9 @@ TEST(Hexapod, TurnsInPlaceAtTheGaitsTurnRate) {
     double turn = 0;
     for (const MotionSample& s : r.samples) {
       turn += s.turn_time;
-      if (s.state == MotionState::Turning) EXPECT_EQ(s.distance, 0.0);
+      if (s.state == MotionState::Turning) {
+        EXPECT_EQ(s.distance, 0.0);
+      }
     }
     EXPECT_NEAR(turn, (M_PI / 2) / rate, 1e-9);
     EXPECT_NEAR(h.pose().yaw, M_PI / 2, 1e-12);
@@ -134,7 +136,9 @@ TEST(Hexapod, SameSeedSameTrajectoryAndInstantGaitChange) {
     const MotionSample sa = a.step(), sb = b.step(), sc = c.step();
     EXPECT_EQ(sa.pose.position, sb.pose.position);
     EXPECT_EQ(sa.speed_factor, sb.speed_factor);
-    if (i == 10) EXPECT_NE(sa.speed_factor, sc.speed_factor);
+    if (i == 10) {
+      EXPECT_NE(sa.speed_factor, sc.speed_factor);
+    }
   }
   // Switching to tall takes effect in the next step.
   a.setGait(1);

@@ -99,7 +99,7 @@ TEST(TerrainScene, MergedMeshMatchesThePerPixelSurface) {
                                    static_cast<float>(-0.4 * std::abs(standardNormal(rng))))
                        .normalized());
   int hits = 0, compared = 0;
-  for (const Position3 o : {Position3(1.23, 1.31, 0.6), Position3(0.41, 2.07, 0.45)}) {
+  for (const Position3& o : {Position3(1.23, 1.31, 0.6), Position3(0.41, 2.07, 0.45)}) {
     std::vector<RayHit> got;
     scene.intersect(o, dirs, {2.0f}, got);
     for (std::size_t i = 0; i < dirs.size(); ++i) {

@@ -40,7 +40,9 @@ void expectStats(const json& s, std::size_t n, const std::string& what) {
   EXPECT_EQ(v.size(), n) << what;
   double sum = 0.0;
   for (double x : v) sum += x;
-  if (!v.empty()) EXPECT_NEAR(s["mean"].get<double>(), sum / v.size(), 1e-9) << what;
+  if (!v.empty()) {
+    EXPECT_NEAR(s["mean"].get<double>(), sum / v.size(), 1e-9) << what;
+  }
 }
 
 }  // namespace
@@ -136,6 +138,21 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
   json rep1 = rep;
   for (json* r : {&rep1, &rep2}) r->erase("exploration_wall_time_s");
   EXPECT_EQ(rep1, rep2);
+
+  // A kept run whose summary lacks a key the report needs is left out and named, not averaged
+  // in as 0 s (it was), and the exit code says the report is incomplete.
+  const fs::path gappy = out / "runs" / "proposed-2" / "tour-tour1-learned" / "summary.json";
+  json g = json::parse(slurp(gappy));
+  g.erase("total_s");
+  travex::test::writeFile(gappy, g.dump());
+  const RunResult gap = runTravex({"experiment", "--world", kTiny.string(), "--runs", "2",
+                                   "--methods", "proposed,greedy", "--jobs", "2", "--seed", "1",
+                                   "--resume", "--out", out.string()});
+  EXPECT_EQ(gap.code, 1) << gap.err;
+  EXPECT_NE(gap.err.find("no number 'total_s'"), std::string::npos) << gap.err;
+  EXPECT_EQ(travex::test::lineCount(gap.err), 1u) << gap.err;
+  std::ifstream in_gap(out / "report.json");
+  expectStats(json::parse(in_gap)["tours"]["tour1"]["proposed/learned"]["total_s"], 1, "gap");
 
   // Under other parameters no finished run is "the same arguments": --resume redoes them all.
   // It used to keep them, and the report mixed runs of two parameter sets.

@@ -43,7 +43,9 @@ void expectRefused(const TempDir& tmp, const std::string& file, const std::strin
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(lineCount(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
-  if (!needle.empty()) EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  if (!needle.empty()) {
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  }
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_FALSE(fs::exists(out)) << "outputs left in " << out;
   EXPECT_FALSE(fs::exists(out / "summary.json"));

@@ -104,7 +104,7 @@ TEST_F(GtspCommand, MalformedInstanceExitsTwoWithOneLine) {
 TEST_F(GtspCommand, BadFlagsExitTwo) {
   const fs::path f = kInstances / "11eil51.gtsp";
   if (!fs::exists(f)) GTEST_SKIP() << "GTSPLIB data missing: " << f;
-  for (const std::vector<std::string> flags :
+  for (const std::vector<std::string>& flags :
        std::vector<std::vector<std::string>>{{"--iterations", "0"},
                                              {"--time-limit", "-1"},
                                              {"--method", "lkh"},

@@ -75,7 +75,9 @@ json buildAndExplore(const test::TempDir& tmp, const std::vector<std::string>& f
   for (const auto& t : s["terrains"]) total += t["cells"].get<std::size_t>();
   EXPECT_EQ(total, s["size"][0].get<std::size_t>() * s["size"][1].get<std::size_t>());
   const int v = validate(world);
-  if (v >= 0) EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
+  if (v >= 0) {
+    EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
+  }
 
   // It loads and is explored like any other world; explore evaluates its map against it.
   const fs::path ex = tmp.path() / "explore";
@@ -134,7 +136,9 @@ TEST(WorldCommand, TheShippedRulesFileBuildsAWorldThatIsExplored) {
   EXPECT_LT(turf, s["cells_measured"].get<int>() / 10) << "the table is not turf";
   EXPECT_GT(ground, 0);
   const int v = validate(world);
-  if (v >= 0) EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
+  if (v >= 0) {
+    EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
+  }
   r = runTravex({"explore", "--world", world.string(), "--out", (tmp.path() / "ex").string()});
   EXPECT_EQ(r.code, 0) << r.err;
 }

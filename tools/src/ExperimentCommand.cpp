@@ -308,8 +308,23 @@ class ExperimentCommand : public Command {
     std::set<fs::path> succeeded;
     for (const auto& j : jobs)
       if (j.status == 0) succeeded.insert(j.dir);
+    // A run that succeeded but left an unreadable summary, or one without the keys the report
+    // needs, is counted here (and makes the exit code 1), never averaged in as a 0.
+    std::vector<std::string> unreadable;
     const auto readRun = [&](const fs::path& job_dir, const fs::path& file) {
-      return succeeded.count(job_dir) ? readJson(job_dir / file) : json();
+      if (!succeeded.count(job_dir)) return json();
+      json j = readJson(job_dir / file);
+      if (!j.is_object()) {
+        unreadable.push_back((job_dir / file).string());
+        return json();
+      }
+      return j;
+    };
+    const auto number = [&](const json& sum, const char* key,
+                            const fs::path& file) -> std::optional<double> {
+      if (sum.contains(key) && sum[key].is_number()) return sum[key].get<double>();
+      unreadable.push_back(file.string() + " (no number '" + key + "')");
+      return std::nullopt;
     };
     json report{{"world", world->name()}, {"runs", runs_}, {"seeds", seeds}};
     json expl = json::object(), finished = json::object(), wall = json::object();
@@ -318,11 +333,13 @@ class ExperimentCommand : public Command {
       std::vector<double> v, w;
       int fin = 0;
       for (auto s : seeds) {
-        const json sum =
-            readRun(out / "runs" / (m + "-" + std::to_string(s)) / "explore", "summary.json");
+        const fs::path dir = out / "runs" / (m + "-" + std::to_string(s)) / "explore";
+        const json sum = readRun(dir, "summary.json");
         if (sum.is_null()) continue;
-        v.push_back(sum.value("exploration_time_s", 0.0));
-        w.push_back(sum.value("wall_time_s", 0.0));
+        const auto t = number(sum, "exploration_time_s", dir / "summary.json");
+        if (!t) continue;
+        v.push_back(*t);
+        if (const auto wt = number(sum, "wall_time_s", dir / "summary.json")) w.push_back(*wt);
         fin += sum.value("finished", false) ? 1 : 0;
       }
       expl[m] = stats(v);
@@ -380,8 +397,13 @@ class ExperimentCommand : public Command {
             ++unreached;
             continue;
           }
-          total.push_back(sum.value("total_s", 0.0));
-          const auto sv = sum.value("segments_s", std::vector<double>{});
+          const auto t = number(sum, "total_s", dir(s) / "summary.json");
+          if (!t) continue;
+          total.push_back(*t);
+          std::vector<double> sv;
+          if (sum.contains("segments_s") && sum["segments_s"].is_array())
+            for (const auto& x : sum["segments_s"])
+              if (x.is_number()) sv.push_back(x.get<double>());
           if (segs.size() < sv.size()) segs.resize(sv.size());
           for (std::size_t k = 0; k < sv.size(); ++k) segs[k].push_back(sv[k]);
         }
@@ -449,18 +471,23 @@ class ExperimentCommand : public Command {
                                              {"tours", tours},
                                              {"jobs", jobs.size()},
                                              {"jobs_failed", failed},
+                                             {"summaries_unreadable", unreadable},
                                              {"report", "report.json"},
                                              {"parameters", explore_parameters}});
     std::cout << "experiment: " << jobs.size() << " runs; report in "
               << (out / "report.md").string() << "\n";
-    if (failed > 0) {
+    if (failed > 0 || !unreadable.empty()) {
       // The inputs were checked before the first run, so a failed run is an internal failure:
       // the report holds the others, and the exit code says that it is incomplete.
       std::string first_error;
       for (const auto& j : jobs)
         if (first_error.empty() && !j.error.empty()) first_error = "; " + j.error;
       std::cerr << "experiment: " << failed << " runs failed or were skipped; see runs/*/log.txt"
-                << first_error << "\n";
+                << first_error;
+      if (!unreadable.empty())
+        std::cerr << "; " << unreadable.size() << " summaries left out as unreadable, first "
+                  << unreadable.front();
+      std::cerr << "\n";
       return 1;
     }
     return 0;

@@ -30,8 +30,8 @@
 #include <string>
 #include <vector>
 
-#include "../../../tests/perception/E57TestWriter.hpp"
 #include "Bench.hpp"
+#include "perception/E57TestWriter.hpp"  // tests/: the synthetic files the tests read too
 #include "travex/core/Error.hpp"
 #include "travex/core/Random.hpp"
 #include "travex/perception/BagReader.hpp"
@@ -335,7 +335,14 @@ void writeTerrain(const std::string& las, const std::string& pcd, std::size_t n,
 /// n: TRAVEX_BENCH_MAP_POINTS, else 10⁶ with --quick, else 10⁸.
 std::vector<BenchResult> mapMemoryRows(const BenchContext& ctx, const Scratch& tmp) {
   std::size_t n = ctx.quick ? 1'000'000 : 100'000'000;
-  if (const char* env = std::getenv("TRAVEX_BENCH_MAP_POINTS")) n = std::stoull(env);
+  if (const char* env = std::getenv("TRAVEX_BENCH_MAP_POINTS")) {
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(env, &end, 10);
+    if (*env == '\0' || *end != '\0' || *env == '-' || v == 0)
+      throw InvalidConfig(std::string("TRAVEX_BENCH_MAP_POINTS: '") + env +
+                          "' is not a positive point count");
+    n = static_cast<std::size_t>(v);
+  }
   const std::string las = tmp.file("terrain.las"), pcd = tmp.file("terrain.pcd");
   writeTerrain(las, pcd, n, 4);
   const double las_mb = static_cast<double>(fs::file_size(las)) / 1e6;

@@ -98,7 +98,7 @@ Layout makeLayout(double resolution, double sensor_range, double robot_radius, s
     if (!seen[static_cast<std::size_t>(i)] || uniform01(rng) < 0.0005) continue;
     const Position2 p = g.center(g.fromLinear(i));
     const double z = truth[static_cast<std::size_t>(i)] + 0.005 * standardNormal(rng);
-    out.grid.addPoint({p.x(), p.y(), z}, 1e-4f, nullptr, 0.0);
+    (void)out.grid.addPoint({p.x(), p.y(), z}, 1e-4f, nullptr, 0.0);
     ++known;
   }
   out.grid.endCloud();

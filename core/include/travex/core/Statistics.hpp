@@ -5,8 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <stdexcept>
 #include <vector>
+
+#include "travex/core/Error.hpp"
 
 namespace travex {
 
@@ -38,9 +39,9 @@ struct MannWhitneyResult {
 
 /// Mann–Whitney U test of samples a and b. Exact null distribution when there are no ties and
 /// |a|·|b| ≤ 10⁴; otherwise the normal approximation with tie and continuity corrections.
-/// @throws std::invalid_argument when a sample is empty.
+/// @throws travex::Error (a caller's bug: every caller checks) when a sample is empty.
 inline MannWhitneyResult mannWhitneyU(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.empty() || b.empty()) throw std::invalid_argument("mannWhitneyU: empty sample");
+  if (a.empty() || b.empty()) throw Error("mannWhitneyU: empty sample");
   const std::size_t n1 = a.size(), n2 = b.size();
   // U counts pairs (x in a, y in b) with x < y (ties 1/2): large U ⇔ a tends to be smaller.
   double u_less = 0.0;

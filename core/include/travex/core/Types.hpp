@@ -18,6 +18,11 @@ using Meters = double;              ///< [m]
 using MetersPerSecond = double;     ///< [m/s]
 using GaitId = int;                 ///< index into the world's gait list (0 = default gait)
 
+/// |ta(ν)|: bins of the colour-histogram terrain descriptor (Section 4.2: nine colour
+/// prototypes). The one definition that mapping (which computes it) and learning (which reads
+/// it) share.
+inline constexpr int kDescriptorBins = 9;
+
 /// 8-bit RGB colour.
 struct Rgb8 {
   std::uint8_t r = 0, g = 0, b = 0;

@@ -71,7 +71,7 @@ class CostMeasurement {
   /// gait changed within 2Δt, not walking, midpoint outside the grid).
   /// @throws InvalidInput for a non-finite time, position or cost, or a time earlier than the
   ///         previous sample's.
-  std::optional<CostObservation> addSample(const CostSample& sample);
+  [[nodiscard]] std::optional<CostObservation> addSample(const CostSample& sample);
 
   /// Raw mean walking speed ‖ψ_s‖ / Δt over the last Δt of walking [m/s], regardless of gait
   /// changes; nullopt until Δt of walking has been recorded. world-format.md's stuck test is

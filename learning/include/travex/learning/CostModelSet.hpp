@@ -53,7 +53,7 @@ class CostModelSet {
 
   /// Routes a measurement to its gait's model (GaitCostModel::insertMeasurement).
   /// @throws InvalidInput for an unknown gait or a non-finite cost.
-  bool insertMeasurement(const CostObservation& observation);
+  [[nodiscard]] bool insertMeasurement(const CostObservation& observation);
 
   /// GaitCostModel::update for every gait, in gait order, drawing from `rng`.
   void update(const DescriptorTable& descriptors, Rng& rng, const Layer* site_mask = nullptr);

@@ -40,7 +40,7 @@ class CostStore {
   int insert(const CellIndex& cell, double z);
   /// Eq. 22 on one cell. @return false when the cell is outside the grid.
   /// @throws InvalidInput for a non-finite z.
-  bool updateCell(const CellIndex& cell, double z);
+  [[nodiscard]] bool updateCell(const CellIndex& cell, double z);
 
   /// Algorithm 5 line 3, "insertIfNovel": a measurement is novel when there is no regressor yet,
   /// when it lies outside the approximate 95 % band of the prediction,

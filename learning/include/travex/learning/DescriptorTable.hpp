@@ -9,11 +9,12 @@
 #include <vector>
 
 #include "travex/core/Grid.hpp"
+#include "travex/core/Types.hpp"
 
 namespace travex::learning {
 
-/// Size of the colour-histogram descriptor ta(ν) (paper Section 4.2: nine colour prototypes).
-inline constexpr int kDescriptorSize = 9;
+/// Size of the colour-histogram descriptor ta(ν) (core's kDescriptorBins).
+inline constexpr int kDescriptorSize = kDescriptorBins;
 
 /// Described cells of a grid with their descriptors, in increasing linear-index order.
 ///

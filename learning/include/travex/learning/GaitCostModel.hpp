@@ -95,12 +95,12 @@ class GaitCostModel {
   /// without a GP, stores every measurement.
   /// @return whether it was stored (false also for a cell outside the grid).
   /// @throws InvalidInput for a non-finite z.
-  bool insertMeasurement(const CellIndex& cell, double z);
+  [[nodiscard]] bool insertMeasurement(const CellIndex& cell, double z);
 
   /// Stores z at `cell` and its 8-neighbourhood (Eq. 22) without the novelty test (e.g. to replay
   /// recorded measurements). @return false for a cell outside the grid.
   /// @throws InvalidInput for a non-finite z.
-  bool storeMeasurement(const CellIndex& cell, double z);
+  [[nodiscard]] bool storeMeasurement(const CellIndex& cell, double z);
 
   /// Algorithm 5 lines 4–8: learning set L = cells with a descriptor and a measured cost (one pair
   /// per cell); the GP is (re)learned when |L| ≥ n_L^min, incrementally where possible, and

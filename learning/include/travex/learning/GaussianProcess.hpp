@@ -8,6 +8,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "travex/core/Types.hpp"
+
 namespace travex {
 class Parameters;
 }
@@ -76,7 +78,7 @@ class GaussianProcess {
 
   /// @param dimension size of the input vectors (9 for the colour-histogram descriptor).
   /// @throws InvalidConfig for a non-positive dimension, variance or length scale.
-  explicit GaussianProcess(int dimension = 9, Options options = {});
+  explicit GaussianProcess(int dimension = kDescriptorBins, Options options = {});
 
   [[nodiscard]] int dimension() const { return dimension_; }
   [[nodiscard]] const Options& options() const { return options_; }

@@ -28,7 +28,7 @@
 
 namespace travex::mapping {
 
-inline constexpr int kDescriptorBins = 9;  ///< |ta(ν)|
+using travex::kDescriptorBins;  ///< |ta(ν)| (core/Types.hpp)
 
 /// Nearest-prototype colour quantizer (stateless; thread-safe).
 /// Complexity: one sRGB → CIELAB conversion (table lookups and three cube roots) and nine

@@ -77,8 +77,8 @@ class ElevationGrid {
   /// @param color  the point's colour, nullptr for a colourless point (sets no colour)
   /// @param stamp  [s] acquisition time, for the same-scan rules
   /// @return true when the point fell into the grid.
-  bool addPoint(const Eigen::Vector3d& p_map, float height_variance, const Rgb8* color,
-                Seconds stamp);
+  [[nodiscard]] bool addPoint(const Eigen::Vector3d& p_map, float height_variance,
+                              const Rgb8* color, Seconds stamp);
 
   /// Fuses a cloud already in the grid's frame (stamp from the cloud), then calls endCloud().
   /// @param height_variances σ_p² [m²] per point (same size as the cloud).

@@ -40,8 +40,8 @@ struct RealSenseIntrinsics {
 
 /// What the reader found in a bag.
 struct BagInfo {
-  enum class Kind { kRealSense, kPointCloud2 };
-  Kind kind = Kind::kRealSense;
+  enum class Kind { RealSense, PointCloud2 };
+  Kind kind = Kind::RealSense;
   std::string topic;        ///< the RealSense depth image topic, or the PointCloud2 topic
   std::string color_topic;  ///< the RealSense colour image topic; empty when none
   std::size_t frames = 0;   ///< depth images (RealSense) or messages (PointCloud2) in the bag
@@ -92,7 +92,7 @@ class BagReader final : public CloudSource {
   BagReader(const std::filesystem::path& path, Options options);
   ~BagReader() override;
 
-  std::optional<ColoredCloud> next(std::size_t max_points) override;
+  [[nodiscard]] std::optional<ColoredCloud> next(std::size_t max_points) override;
   /// Records (pixels or cloud points) of the frames in the range, when known in advance.
   [[nodiscard]] std::optional<std::size_t> recordsTotal() const override;
   [[nodiscard]] const BagInfo& info() const;

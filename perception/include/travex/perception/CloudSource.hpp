@@ -39,7 +39,7 @@ class CloudSource {
   /// The next chunk of at most `max_points` points (≥ 1 point), or nullopt at the end.
   /// An organized frame wider than max_points is still delivered one row at a time.
   /// @throws InvalidInput naming the file when the data is truncated or malformed.
-  virtual std::optional<ColoredCloud> next(std::size_t max_points) = 0;
+  [[nodiscard]] virtual std::optional<ColoredCloud> next(std::size_t max_points) = 0;
   /// Records the reader dropped itself, by reason (no_return for PTX "0 0 0").
   [[nodiscard]] virtual RejectCounts rejected() const { return rejected_; }
   /// Records read so far, delivered or dropped.

@@ -117,7 +117,7 @@ class E57Reader final : public CloudSource {
 
   /// The next chunk of at most `max_points` valid points, never empty; nullopt at the end.
   /// @throws InvalidInput on corrupt data (bad page checksum, truncated section).
-  std::optional<ColoredCloud> next(std::size_t max_points) override;
+  [[nodiscard]] std::optional<ColoredCloud> next(std::size_t max_points) override;
   [[nodiscard]] std::optional<std::size_t> recordsTotal() const override;
   [[nodiscard]] const E57File& file() const { return file_; }
 

@@ -45,9 +45,9 @@ struct LasHeader {
 /// How 16-bit LAS colour fields hold colour. The specification says 16 bits, but many writers
 /// store 8-bit values (0–255) in them.
 enum class LasColorDepth {
-  kAuto,   ///< 8-bit when no probed value exceeds 255, else 16-bit
-  k8Bit,   ///< values are 0–255 (larger ones are clamped and counted)
-  k16Bit,  ///< values are 0–65535, scaled by 255/65535
+  Auto,    ///< 8-bit when no probed value exceeds 255, else 16-bit
+  Bits8,   ///< values are 0–255 (larger ones are clamped and counted)
+  Bits16,  ///< values are 0–65535, scaled by 255/65535
 };
 
 /// Streaming LAS point source: one record buffer of at most `max_points` records in memory,
@@ -58,8 +58,8 @@ enum class LasColorDepth {
 class LasReader final : public CloudSource {
  public:
   struct Options {
-    LasColorDepth color_depth = LasColorDepth::kAuto;
-    /// kAuto reads the colour of at most this many records before streaming: all of them when
+    LasColorDepth color_depth = LasColorDepth::Auto;
+    /// Auto reads the colour of at most this many records before streaming: all of them when
     /// the file has no more, else evenly spaced blocks through the file.
     std::size_t color_probe_records = std::size_t{1} << 20;
   };
@@ -69,10 +69,10 @@ class LasReader final : public CloudSource {
   LasReader(const std::filesystem::path& path, Options options);
   ~LasReader() override;
 
-  std::optional<ColoredCloud> next(std::size_t max_points) override;
+  [[nodiscard]] std::optional<ColoredCloud> next(std::size_t max_points) override;
   [[nodiscard]] std::optional<std::size_t> recordsTotal() const override;
   [[nodiscard]] const LasHeader& header() const { return header_; }
-  /// The colour depth in use: detected (kAuto) or as given; k8Bit for a colourless file.
+  /// The colour depth in use: detected (Auto) or as given; Bits8 for a colourless file.
   [[nodiscard]] LasColorDepth colorDepth() const { return depth_; }
   /// Colour values above 255 met after 8-bit detection, clamped to 255 (0 when detection saw
   /// every record).
@@ -83,7 +83,7 @@ class LasReader final : public CloudSource {
   std::filesystem::path path_;
   LasHeader header_;
   Options options_;
-  LasColorDepth depth_ = LasColorDepth::k8Bit;
+  LasColorDepth depth_ = LasColorDepth::Bits8;
   std::size_t clamped_ = 0;
   std::FILE* file_ = nullptr;
   std::vector<unsigned char> buffer_;

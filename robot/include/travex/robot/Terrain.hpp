@@ -40,7 +40,7 @@ struct RayHit {
 class TerrainScene {
  public:
   /// Builds the mesh of `world` (which must outlive nothing: the mesh is copied into Embree).
-  /// @throws std::runtime_error when Embree cannot create its device.
+  /// @throws travex::Error (an internal failure) when Embree cannot create its device.
   explicit TerrainScene(const World& world);
   ~TerrainScene();
   TerrainScene(TerrainScene&&) noexcept;

@@ -1,3 +1,4 @@
+// clang-format off: one row per parameter, kept on one line so the table reads as a table.
 // Exploration (Algorithm 1) and tour parameters beyond Table 3. Rates are the paper's Table 4.
 // TRAVEX_PARAM(name, symbol, unit, small, large, real, min, max, integer, meaning)
 TRAVEX_PARAM(max_time, "", "s", 14400, 14400, 14400, 1, 1e7, false, "simulated-time bound of an exploration (--max-time)")

@@ -1,3 +1,4 @@
+// clang-format off: one row per parameter, kept on one line so the table reads as a table.
 // Mapping and perception parameters beyond Table 3 (method-notes §1 defaults).
 TRAVEX_PARAM(elevation_gate, "gamma", "-", 2.5, 2.5, 2.5, 0.0, 1e6, false, "Mahalanobis gate of the elevation Kalman filter")
 TRAVEX_PARAM(elevation_min_variance, "", "m^2", 9e-6, 9e-6, 9e-6, 0.0, 1e6, false, "lower clamp of the cell elevation variance")

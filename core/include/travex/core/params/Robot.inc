@@ -1,3 +1,4 @@
+// clang-format off: one row per parameter, kept on one line so the table reads as a table.
 // Robot parameters beyond Table 3. TRAVEX_PARAM(name, symbol, unit, small, large, real, min, max, integer, meaning)
 TRAVEX_PARAM(localization_noise, "sigma_loc", "m", 0.0, 0.0, 0.0, 0.0, 100.0, false, "simulator: std of the localisation position estimate per axis and step (0 = ground truth)")
 TRAVEX_PARAM(localization_yaw_noise, "sigma_yaw", "rad", 0.0, 0.0, 0.0, 0.0, 3.2, false, "simulator: std of the localisation yaw estimate per step (0 = ground truth)")

@@ -1,3 +1,4 @@
+// clang-format off: one row per parameter, kept on one line so the table reads as a table.
 // The paper's Table 3 (names of cli.md). TRAVEX_PARAM(name, symbol, unit, small, large, real,
 // min, max, integer, meaning). `real` is `small` with the real deployment's c_loss.
 TRAVEX_PARAM(cell_size, "d_nu", "m", 0.05, 0.10, 0.05, 1e-4, 100.0, false, "grid map cell size")
