@@ -97,7 +97,8 @@ def mutate(data, rng):
 
 def cases(data, tiny):
     """(name, folder or file to copy, file to mutate inside it or None, command template) for
-    the recorded samples, the GTSPLIB instances, tiny's world files and the terrain rules."""
+    the recorded samples, the GTSPLIB instances, tiny's world files and the terrain rules (main()
+    adds a saved map, a saved model and a --config file)."""
     out = []
 
     def sample(rel, cmd):
@@ -158,6 +159,12 @@ def main():
         planned.append(("model " + rel, os.path.join(explored, "model"), rel,
                      ["tour", "--world", tiny, "--tour", "tour1", "--model", "{}", "--out",
                       "{out}"]))
+    # A --config file of parameter overrides, read by every subcommand (params is the quickest).
+    config = os.path.join(work, "config.yaml")
+    with open(config, "w") as f:
+        f.write("# overrides\ncost_loss: 12\ncolor_mode: mean\nsensor_range: 3.0\n"
+                "gp_length_scale: 0.35\nigng_batch: 4000\n")
+    planned.append(("config file", config, None, ["params", "--config", "{}"]))
     rng = random.Random(a.seed)
     broken = 0
     for name, source, rel, cmd in planned:
