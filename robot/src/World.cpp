@@ -668,8 +668,11 @@ const Tour& World::tour(const std::string& name) const {
     if (t.name == name) return t;
   std::string names;
   for (const Tour& t : spec_.tours) names += (names.empty() ? "" : ", ") + t.name;
-  throw InvalidInput("world " + spec_.name + ": no tour named '" + name +
-                     "' (tours: " + (names.empty() ? "none" : names) + ")");
+  throw InvalidInput("world " + spec_.name + ": no tour named '" + name + "' (tours: " +
+                     (names.empty() ? "none; a tour is a list of valid robot positions under "
+                                      "tours: in world.yaml, world-format.md"
+                                    : names) +
+                     ")");
 }
 
 bool World::isValidRobotPosition(const Position2& p) const {

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Format.hpp"
 
 namespace travex::robot {
 
@@ -169,10 +170,24 @@ World buildWorld(const mapping::ElevationGrid& grid, const TerrainRules& rules,
     for (int k = 0; k < 3; ++k) lo.push_back(options.local_origin[k]);
     s.extra["local_origin"] = lo;
   }
-  World w = World::create(std::move(s), std::move(colors), std::move(z), std::move(terrain),
-                          rules.source);
-  if (report) *report = rep;
-  return w;
+  try {
+    World w = World::create(std::move(s), std::move(colors), std::move(z), std::move(terrain),
+                            rules.source);
+    if (report) *report = rep;
+    return w;
+  } catch (const InvalidInput& e) {
+    // A world without room for the robot is the clouds' doing (too sparse for the cell size, or
+    // holes wider than the filling's reach), not the rules file's: say what was built.
+    const std::string what = e.what();
+    if (what.find("no valid robot position") == std::string::npos) throw;
+    throw InvalidInput(
+        "the world built with " + rules.source + " has no valid robot position: of " +
+        std::to_string(g.size()) + " cells, " + std::to_string(rep.cells_measured) + " measured, " +
+        std::to_string(rep.cells_filled) + " filled, " + std::to_string(rep.cells_obstacle) +
+        " holes made obstacles (footprint " + formatNumber(rules.robot.footprint_radius, 12) +
+        " m); try a --resolution near the "
+        "points' spacing or a larger --fill-distance");
+  }
 }
 
 }  // namespace travex::robot

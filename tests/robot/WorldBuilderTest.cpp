@@ -177,7 +177,7 @@ TEST(WorldBuilder, AGridWithoutMeasuredCellsOrRoomForTheRobotIsRefused) {
     (void)buildWorld(small, big, options());
     FAIL() << "no error";
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("rules.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("built with rules.yaml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("no valid robot position"), std::string::npos) << e.what();
   }
 }

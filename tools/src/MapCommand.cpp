@@ -4,6 +4,7 @@
 // read and validated before anything is written; each output file is written atomically.
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -45,14 +46,17 @@ class MapCommand : public Command {
   void configure(CLI::App& app) override {
     std::string formats;  // the registered readers (perception/CloudSource.hpp)
     for (const auto& ext : perception::cloudFormats())
-      formats += (formats.empty() ? "" : " ") + ext;
+      if (ext != ".laz") formats += (formats.empty() ? "" : " ") + ext;
+    formats += "; .laz needs LASzip, which Debian 12 lacks: decompress it first";
     app.add_option("INPUT", inputs_, "point clouds: " + formats + " (several are fused)")
         ->required();
     app.add_option("--cell-size", cell_size_, "grid cell size d_nu [m] (parameter cell_size)");
     app.add_option("--pose", pose_,
                    "sensor pose in the map frame T_map_sensor: x,y,z,qw,qx,qy,qz; replaces a "
                    "PCD VIEWPOINT or a scan's own pose");
-    app.add_option("--sensor-origin", sensor_origin_, "ray-casting origin x,y,z [m] (map frame)");
+    app.add_option("--sensor-origin", sensor_origin_,
+                   "ray-casting origin x,y,z [m] (map frame, in the inputs' own coordinates, "
+                   "before any local-origin shift)");
     app.add_option("--max-range", max_range_,
                    "drop points farther than this from the sensor [m]; recordings are not "
                    "range-cropped otherwise");
@@ -121,7 +125,19 @@ class MapCommand : public Command {
     if (in.filter.bounds) mapped = mapped.intersection(*in.filter.bounds);
     const GridGeometry geometry = gridGeometry(inputs.bounds(), bounds, res);
     checkOctreeRange(mapped, res, "inputs reach ", "--bounds");
-    checkOriginRange(inputs, res);
+    // LAS records no sensor position (its reader reports zero, far from georeferenced points):
+    // without --sensor-origin and --max-range, rays come from above the data, as an airborne
+    // scanner's do, with a note; any other unusable origin is refused with a suggestion.
+    std::string origin_source = sensor_origin_ ? "--sensor-origin" : "recorded";
+    if (const auto assumed =
+            checkOriginRange(inputs, res, allLas(paths) && !sensor_origin_ && !max_range_)) {
+      inputs.setSensorOrigin(*assumed);
+      origin_source = "assumed: 10 m above the data's centre (LAS records no sensor position)";
+      std::cerr << "travex map: note: LAS records no sensor position; rays are cast from "
+                << formatNumber(assumed->x(), 12) << "," << formatNumber(assumed->y(), 12) << ","
+                << formatNumber(assumed->z(), 12)
+                << ", 10 m above the data's centre (--sensor-origin chooses another)\n";
+    }
 
     // 3. Second pass: filter, noise, integrate.
     const perception::DepthNoiseModel depth_model;
@@ -202,6 +218,7 @@ class MapCommand : public Command {
     j["points_inserted"] = inserted;
     j["scans"] = inputs.scans();
     j["noise_model"] = model_used;
+    j["sensor_origin"] = origin_source;
     j["grid"] = {{"origin", {geometry.origin.x(), geometry.origin.y()}},
                  {"size", {geometry.width, geometry.height}}};
     j["exports"] = {
@@ -222,6 +239,19 @@ class MapCommand : public Command {
     std::cout << "travex map: " << known << " cells known (" << j["area_known_m2"].get<double>()
               << " m²) from " << used << " of " << inputs.records() << " points; wrote "
               << out.string() << "\n";
+    // Two things a map can be without being wrong, which a user should hear of.
+    if (!pose_)
+      for (const auto& path : paths)
+        if (path.extension() == ".bag") {
+          std::cerr << "travex map: note: " << path.filename().string()
+                    << ": points stay in the bag's sensor frame (a RealSense depth frame has z "
+                       "forward, not up); give --pose T_map_sensor to map them z-up\n";
+          break;
+        }
+    if (geometry.size() > 0 && known * 20 < static_cast<std::size_t>(geometry.size()))
+      std::cerr << "travex map: note: only " << known << " of " << geometry.size()
+                << " cells are known; the points are sparser than --cell-size " << formatNumber(res)
+                << " m (aerial data wants about its point spacing)\n";
     return 0;
   }
 
@@ -244,9 +274,12 @@ class MapCommand : public Command {
     const LatticeCover cy = coverInterval(xy.min().y(), xy.max().y(), res);
     const double w = cx.count, h = cy.count;
     if (w * h > max_cells_)
-      throw InvalidConfig("--max-cells: the grid would have " + formatNumber(w) + " x " +
-                          formatNumber(h) + " = " + formatNumber(w * h) + " cells, more than " +
-                          formatNumber(max_cells_) + "; use a larger --cell-size or --bounds");
+      throw InvalidConfig(
+          "--max-cells: the grid would have " + formatNumber(w) + " x " + formatNumber(h) + " = " +
+          formatNumber(w * h) + " cells (" + formatNumber(w * res) + " m x " +
+          formatNumber(h * res) + " m at " + formatNumber(res) + " m), more than " +
+          formatNumber(max_cells_) + "; use a larger --cell-size (" +
+          formatNumber(res * std::sqrt(w * h / max_cells_), 2) + " m fits) or --bounds");
     GridGeometry g;
     g.resolution = res;
     g.origin = Position2(cx.origin, cy.origin);
@@ -266,14 +299,27 @@ class MapCommand : public Command {
                           " m cells; use a larger --cell-size or " + remedy);
   }
 
+  static bool allLas(const std::vector<fs::path>& paths) {
+    for (const auto& p : paths) {
+      std::string ext = p.extension().string();
+      for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (ext != ".las") return false;
+    }
+    return !paths.empty();
+  }
+
   /// The ray origins must lie in the octree too. LAS files and some PTX scans record no usable
-  /// sensor position (zero, far from georeferenced points): suggest one above the data.
-  static void checkOriginRange(const perception::CloudInputs& inputs, double res) {
+  /// sensor position (zero, far from georeferenced points). With `assume`, returns an origin 10 m
+  /// above the data's centre (unshifted map frame) to use instead; else refuses, suggesting it.
+  static std::optional<Position3> checkOriginRange(const perception::CloudInputs& inputs,
+                                                   double res, bool assume) {
     const Eigen::AlignedBox3d& b = inputs.originBounds();
     const double extent = std::max(b.min().cwiseAbs().maxCoeff(), b.max().cwiseAbs().maxCoeff());
-    if (extent <= kOctreeHalfVoxels * res) return;
+    if (extent <= kOctreeHalfVoxels * res) return std::nullopt;
     const Eigen::AlignedBox3d data = inputs.unshiftedBounds();
     const Eigen::Vector3d above(data.center().x(), data.center().y(), data.max().z() + 10.0);
+    if (assume)
+      return Position3(std::round(above.x()), std::round(above.y()), std::round(above.z()));
     std::ostringstream s;
     s.precision(12);
     s << "--sensor-origin: the inputs' ray-casting origins lie up to " << extent

@@ -37,7 +37,8 @@ class WorldCommand : public Command {
   void configure(CLI::App& app) override {
     std::string formats;
     for (const auto& ext : perception::cloudFormats())
-      formats += (formats.empty() ? "" : " ") + ext;
+      if (ext != ".laz") formats += (formats.empty() ? "" : " ") + ext;
+    formats += "; .laz needs LASzip, which Debian 12 lacks: decompress it first";
     app.add_option("--from", inputs_, "point clouds: " + formats + " (several are fused)")
         ->required();
     app.add_option("--terrain-rules", rules_,
@@ -49,7 +50,9 @@ class WorldCommand : public Command {
     app.add_option("--pose", pose_,
                    "sensor pose in the map frame x,y,z,qw,qx,qy,qz, replacing the clouds' own "
                    "(as travex map --pose)");
-    app.add_option("--sensor-origin", sensor_origin_, "ray-casting origin x,y,z [m] (map frame)");
+    app.add_option("--sensor-origin", sensor_origin_,
+                   "ray-casting origin x,y,z [m] (map frame, in the inputs' own coordinates, "
+                   "before any local-origin shift)");
     app.add_option("--max-range", max_range_, "drop points farther than this from the sensor [m]");
     app.add_option("--name", world_name_, "world name in world.yaml (default: the --out folder's)");
     app.add_option("--fill-distance", fill_distance_,

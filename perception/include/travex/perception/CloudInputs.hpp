@@ -60,6 +60,9 @@ class CloudInputs {
   [[nodiscard]] Eigen::AlignedBox3d unshiftedBounds() const;
   /// [m] bounds of the ray-casting origins of every scan, in the shifted map frame.
   [[nodiscard]] const Eigen::AlignedBox3d& originBounds() const { return origin_bounds_; }
+  /// Sets the ray-casting origin of the second pass (unshifted map frame), as
+  /// Options::sensor_origin would have: for inputs whose recorded origin is unusable.
+  void setSensorOrigin(const Position3& origin_map) { options_.sensor_origin = origin_map; }
   /// Records read from all inputs (points_in).
   [[nodiscard]] std::size_t records() const { return records_; }
   /// Records the readers dropped themselves (PTX no-return cells, E57 invalid states).
