@@ -388,5 +388,25 @@ TEST(MapCommand, GeoreferencedPtxGetsALocalOrigin) {
   EXPECT_LT(s["elevation_max"].get<double>(), 450.0);
 }
 
+TEST(MapCommand, AGeoreferencedLasMapsWithRaysFromAboveAndSaysSo) {
+  // LAS records no sensor position; the shipped files were refused until --sensor-origin was
+  // given. Now rays come from 10 m above the data's centre, with a note (not with --max-range,
+  // whose origin that would silently become).
+  const std::string las = std::string(TRAVEX_SHARED_DATA) + "/las_samples/warsaw_small.las";
+  if (!fs::exists(las)) GTEST_SKIP() << "test data missing: " << las;
+  TempDir tmp("travex-map-las");
+  const fs::path out = tmp.path() / "map";
+  const RunResult r = travexMap({las, "--cell-size", "0.5", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("note: LAS records no sensor position"), std::string::npos) << r.err;
+  EXPECT_EQ(lineCount(r.err), 1u) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(s["sensor_origin"].get<std::string>().rfind("assumed", 0), 0u);
+  EXPECT_GT(s["cells_known"].get<int>(), 1000);
+  // --max-range measures from the recorded origin (zero, 640 km away): nothing is in range.
+  expectRefused({las, "--cell-size", "0.5", "--max-range", "50"}, "no point survives the range",
+                tmp.path());
+}
+
 }  // namespace
 }  // namespace travex
