@@ -227,16 +227,15 @@ void Explorer::mapFrame() {
 
 void Explorer::measureCost() {
   const MotionSample& m = sim_.lastMotion();
-  if (m.state == MotionState::Idle && !controller_.samplingActive()) {
-    // Standing still measures nothing; the window pauses like it does for turning.
-  }
+  // Every step is passed on; CostMeasurement's window pauses while the robot stands or turns
+  // (walking = false), so standing still measures nothing.
   learning::CostSample s;
   s.time = m.stamp;
   s.p_map = m.pose.position;
   s.gait = m.gait;
   s.walking = m.state == MotionState::Walking || m.state == MotionState::Blocked;
   if (auto obs = measurement_.addSample(s))
-    if (geometry_.contains(obs->cell)) models_.insertMeasurement(*obs);
+    if (geometry_.contains(obs->cell)) (void)models_.insertMeasurement(*obs);  // novel or not
 }
 
 void Explorer::refreshValid() {
@@ -282,6 +281,15 @@ void Explorer::updateSpatialGoals() {
       planning::CostMap::flat(valid_, geometry_, planning::CostMapOptions::fromParameters(params_));
   const planning::GridPlanner planner(flat);
   Layer candidates = planner.reachableMask(robotCell());
+  // Only sites inside the world's bounds are goals (the issue; Figure 6's "area where the robot
+  // should explore"), for the spatial and, through last_site_mask_, the cost models. Paths may
+  // still cross the margin outside them.
+  for (int iy = 0; iy < geometry_.height; ++iy)
+    for (int ix = 0; ix < geometry_.width; ++ix) {
+      const Position2 c = geometry_.center(ix, iy);
+      if (c.x() < bounds_[0] || c.y() < bounds_[1] || c.x() > bounds_[2] || c.y() > bounds_[3])
+        candidates(ix, iy) = 0.0f;
+    }
   spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
   // A reached goal whose gain did not fall (an obstacle top taller than the sensor, a hole under
   // an overhang) is retired: the viewpoint, and the unknown cells it had a clear line to, which
@@ -666,7 +674,9 @@ bool Explorer::step() {
     updateCostModels();
     for (std::size_t g = 0; g < models_.size(); ++g) {
       const int n = static_cast<int>(models_.model(static_cast<GaitId>(g)).goalCount());
-      if (n != prev_cost_goals_[g]) goals_changed_ = true;
+      // spatial-only pursues no cost goal: their count is not its goal set (explorer.md).
+      if (n != prev_cost_goals_[g] && options_.method != ExplorationMethod::SpatialOnly)
+        goals_changed_ = true;
       prev_cost_goals_[g] = n;
     }
     if (options_.method != ExplorationMethod::SpatialOnly) goals_changed_ = true;

@@ -317,10 +317,10 @@ TEST(Explorer, APursuedSpatialSiteThatStillSeesUnknownCellsIsKept) {
   if (!std::filesystem::exists(dir + "/world.yaml"))
     GTEST_SKIP() << "datasets/worlds/courtyard-small is missing";
   const auto w = test::share(World::load(dir));
-  const auto abandoned = [&](int keep) {
+  const auto abandoned = [&](int keep, std::uint64_t seed) {
     Parameters p = test::worldParameters(*w);
     p.set("keep_informative_site", keep);
-    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 2);
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), seed);
     const double r = e.options().commitment_radius / e.grid().geometry().resolution;
     std::optional<CellIndex> last;
     bool last_spatial = false;
@@ -344,8 +344,10 @@ TEST(Explorer, APursuedSpatialSiteThatStillSeesUnknownCellsIsKept) {
     }
     return count;
   };
-  EXPECT_EQ(abandoned(1), 0);
-  EXPECT_GT(abandoned(0), 0);
+  // Seed 2 showed it until goal sites were limited to the bounds (2026-12-22); of seeds 1–10,
+  // seeds 1 and 6 now abandon six informative sites each without keep_informative_site.
+  EXPECT_EQ(abandoned(1, 1), 0);
+  EXPECT_GT(abandoned(0, 1), 0);
 }
 
 TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
