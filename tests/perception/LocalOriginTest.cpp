@@ -34,6 +34,13 @@ TEST(LocalOrigin, FirstInputCentreRoundedToTheCell) {
   const Eigen::Vector3d o3 = chooseLocalOrigin(box({9e5, 9e5, 0}, {9e5 + 1, 9e5 + 3, 1}),
                                                box({0, 0, 0}, {1e6, 1e6, 1}), 1.0);
   EXPECT_EQ(o3, Eigen::Vector3d(9e5 + 1, 9e5 + 2, 0));  // halves round away from zero
+  // The value is the double nearest the decimal, so it prints as written (warsaw_small.las's
+  // 485159.55 printed as 485159.55000000005).
+  const Eigen::Vector3d o4 =
+      chooseLocalOrigin(box({485159.5, 674563.5, 0}, {485159.6, 674563.7, 1}),
+                        box({485159.5, 674563.5, 0}, {485159.6, 674563.7, 1}), 0.05);
+  EXPECT_EQ(o4.x(), 485159.55);
+  EXPECT_EQ(o4.y(), 674563.6);
 }
 
 }  // namespace
