@@ -265,6 +265,10 @@ TEST(MapCommand, PointsOnTheGridsEdgesAreMapped) {
   EXPECT_EQ(s["cells_known"].get<int>(), 3);
   EXPECT_DOUBLE_EQ(s["elevation_max"].get<double>(), 2.0);
   EXPECT_DOUBLE_EQ(s["elevation_min"].get<double>(), 0.0);
+  // The renderings' colour scales are recorded (the PNGs carry no legend).
+  EXPECT_EQ(s["renderings"]["elevation.png"]["colormap"], "turbo");
+  EXPECT_DOUBLE_EQ(s["renderings"]["elevation.png"]["max_m"].get<double>(), 2.0);
+  EXPECT_TRUE(s["renderings"].contains("passability.png"));
 }
 
 std::string pcd(const std::string& body, int n, const std::string& data = "ascii") {

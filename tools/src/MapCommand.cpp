@@ -219,6 +219,16 @@ class MapCommand : public Command {
     j["scans"] = inputs.scans();
     j["noise_model"] = model_used;
     j["sensor_origin"] = origin_source;
+    // The PNG renderings are one pixel block per cell, without a legend (so they overlay the
+    // grid exactly); their colour scales are recorded here.
+    j["renderings"] = {
+        {"elevation.png", {{"colormap", "turbo"}, {"min_m", zmin}, {"max_m", zmax}}},
+        {"roughness.png",
+         {{"colormap", "viridis"}, {"min_m", 0.0}, {"max_m", mapper.obstacleRoughness()}}},
+        {"passability.png", "white passable, black obstacle"},
+        {"color.png", "the cell's colour"},
+        {"descriptor.png", "the prototype colour of the cell's dominant histogram bin"},
+        {"unknown", "a gray checkerboard of single pixels"}};
     j["grid"] = {{"origin", {geometry.origin.x(), geometry.origin.y()}},
                  {"size", {geometry.width, geometry.height}}};
     j["exports"] = {
