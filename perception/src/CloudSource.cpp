@@ -17,14 +17,14 @@ namespace travex::perception {
 
 CloudSource::~CloudSource() = default;
 
-namespace {
-
-std::string lowerExtension(const std::filesystem::path& path) {
+std::string cloudExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
+
+namespace {
 
 /// The formats travex reads. A new built-in reader adds its line here (function-local, so a
 /// static library never drops a registration the way self-registering globals can be dropped).
@@ -125,7 +125,7 @@ void appendChunk(ColoredCloud& a, ColoredCloud&& b) {
 void registerCloudFormat(const std::string& extension, CloudSourceFactory factory) {
   std::string ext = extension;
   if (ext.empty() || ext.front() != '.') ext = "." + ext;
-  formatRegistry()[lowerExtension(std::filesystem::path("x" + ext))] = std::move(factory);
+  formatRegistry()[cloudExtension(std::filesystem::path("x" + ext))] = std::move(factory);
 }
 
 std::vector<std::string> cloudFormats() {
@@ -135,7 +135,7 @@ std::vector<std::string> cloudFormats() {
 }
 
 bool isCloudFormat(const std::filesystem::path& path) {
-  return formatRegistry().count(lowerExtension(path)) > 0;
+  return formatRegistry().count(cloudExtension(path)) > 0;
 }
 
 std::unique_ptr<CloudSource> openCloud(const std::filesystem::path& path) {
@@ -144,7 +144,7 @@ std::unique_ptr<CloudSource> openCloud(const std::filesystem::path& path) {
   if (ec || !std::filesystem::exists(status)) throw InvalidInput(path.string() + ": no such file");
   if (std::filesystem::is_directory(status))
     throw InvalidInput(path.string() + ": is a folder, not a point-cloud file");
-  const auto it = formatRegistry().find(lowerExtension(path));
+  const auto it = formatRegistry().find(cloudExtension(path));
   if (it == formatRegistry().end())
     throw InvalidInput(path.string() + ": unknown point-cloud format '" +
                        path.extension().string() + "' (reads " + formatList() + ")");

@@ -464,16 +464,17 @@ class ExperimentCommand : public Command {
     for (const auto& j : jobs) failed += j.status != 0;
     // The experiment's own summary (cli.md: every subcommand records its effective parameters;
     // those of its explorations, --max-time included).
-    writeJsonFile(out / "summary.json", json{{"world", world->name()},
-                                             {"runs", runs_},
-                                             {"seeds", seeds},
-                                             {"methods", methods},
-                                             {"tours", tours},
-                                             {"jobs", jobs.size()},
-                                             {"jobs_failed", failed},
-                                             {"summaries_unreadable", unreadable},
-                                             {"report", "report.json"},
-                                             {"parameters", explore_parameters}});
+    writeSummary(out,
+                 json{{"world", world->name()},
+                      {"runs", runs_},
+                      {"seeds", seeds},
+                      {"methods", methods},
+                      {"tours", tours},
+                      {"jobs", jobs.size()},
+                      {"jobs_failed", failed},
+                      {"summaries_unreadable", unreadable},
+                      {"report", "report.json"}},
+                 checked);
     std::cout << "experiment: " << jobs.size() << " runs; report in "
               << (out / "report.md").string() << "\n";
     if (failed > 0 || !unreadable.empty()) {

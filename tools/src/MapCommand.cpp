@@ -4,7 +4,6 @@
 // read and validated before anything is written; each output file is written atomically.
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -252,7 +251,7 @@ class MapCommand : public Command {
     // Two things a map can be without being wrong, which a user should hear of.
     if (!pose_)
       for (const auto& path : paths)
-        if (path.extension() == ".bag") {
+        if (perception::cloudExtension(path) == ".bag") {
           std::cerr << "travex map: note: " << path.filename().string()
                     << ": points stay in the bag's sensor frame (a RealSense depth frame has z "
                        "forward, not up); give --pose T_map_sensor to map them z-up\n";
@@ -310,11 +309,8 @@ class MapCommand : public Command {
   }
 
   static bool allLas(const std::vector<fs::path>& paths) {
-    for (const auto& p : paths) {
-      std::string ext = p.extension().string();
-      for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      if (ext != ".las") return false;
-    }
+    for (const auto& p : paths)
+      if (perception::cloudExtension(p) != ".las") return false;
     return !paths.empty();
   }
 

@@ -63,6 +63,9 @@ void registerCloudFormat(const std::string& extension, CloudSourceFactory factor
 /// The registered extensions, lower-case with the dot, sorted.
 [[nodiscard]] std::vector<std::string> cloudFormats();
 
+/// `path`'s extension, lower-case with the dot (".las"): the key the readers are registered by.
+[[nodiscard]] std::string cloudExtension(const std::filesystem::path& path);
+
 /// True when `path`'s extension has a registered reader.
 [[nodiscard]] bool isCloudFormat(const std::filesystem::path& path);
 
