@@ -165,7 +165,14 @@ Meters Controller::startForwardSampling(GaitId gait, const Bounds& bounds,
   fallback_ = false;
   setRobotGait(gait);
   sampling_ = true;
-  // The turn (walked by the robot before the first path point) is not part of the sampling time.
+  // The sampling time Δt_sample counts from the first step the robot walks: a turn in place
+  // before it is not part of it, and a heading change the robot walks straight into (≤ 45° on
+  // the hexapod) costs nothing. Until walking is seen, the deadline is the longest the turn can
+  // take (update() then moves it to the walk's start + d); before this rule it always added the
+  // turn, and a sampling motion after a 22.5° or 45° change walked 0.8–1.6 s longer than d.
+  sampling_duration_ = d;
+  sampling_start_ = robot_.now();
+  sampling_walking_ = false;
   sampling_until_ = robot_.now() + d + (spec.turn_rate > 0 ? std::abs(turn) / spec.turn_rate : 0);
   robot_.command(path, gait);
   if (path.empty()) endSampling();
@@ -193,6 +200,11 @@ void Controller::update() {
       stuck_.reset();
     else if (s.gait == robot_.gait())
       stuck_.add(s);
+  }
+  if (sampling_ && !sampling_walking_ && s.stamp > sampling_start_ && s.walk_time > 0.0) {
+    // The step's turn comes before its walk, so the walk began walk_time before its end.
+    sampling_walking_ = true;
+    sampling_until_ = std::min(sampling_until_, s.stamp - s.walk_time + sampling_duration_);
   }
   const Seconds now = robot_.now();
   if (sampling_ && (now + 1e-9 >= sampling_until_ || robot_.remainingPathPoints() == 0 ||

@@ -670,7 +670,9 @@ bool Explorer::step() {
                     [](const CellIndex& a, const CellIndex& b) { return (a == b).all(); }))
       goals_changed_ = true;
   }
-  if (!looking_around_ && spatial_ready_ && learning_tick_.due(t)) {
+  // Cost learning runs at its rate during a look-around too (Table 4: only "when not already
+  // running"); spatial identification waits for the turn's full view, and planning for the turn.
+  if (spatial_ready_ && learning_tick_.due(t)) {
     updateCostModels();
     for (std::size_t g = 0; g < models_.size(); ++g) {
       const int n = static_cast<int>(models_.model(static_cast<GaitId>(g)).goalCount());

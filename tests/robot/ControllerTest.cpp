@@ -168,6 +168,43 @@ TEST(Controller, ForwardSamplingTurnsToAHeadingWithRoom) {
   EXPECT_FALSE(d.enforcedGait().has_value());
 }
 
+TEST(Controller, ForwardSamplingAfterAHeadingItWalksIntoLastsTheSampleDuration) {
+  const auto w = tiny();
+  // A box ahead leaves no room straight on nor at −22.5°; +22.5° (tried first) passes above it.
+  // The hexapod walks straight into a heading change of at most 45° (no turn in place), so the
+  // motion walks for Δt_sample from the first step, not Δt_sample + 22.5° / turn_rate.
+  Simulator sim(w, 4, {}, Pose2{Position2(0.5, 1.025), 0.0});
+  const Controller::Options o = smallOptions();
+  Controller c(sim, o);
+  const auto outside_box = [](const Position2& p) {
+    return !(p.x() >= 0.52 && p.x() <= 0.6 && p.y() >= 0.99 && p.y() <= 1.03);
+  };
+  EXPECT_GE(c.startForwardSampling(0, w->bounds(), outside_box), 0.5);
+  Seconds turned = 0.0;
+  while (c.samplingActive() && sim.now() < 100) {
+    cycle(c, sim);
+    turned += sim.lastMotion().turn_time;
+  }
+  EXPECT_EQ(turned, 0.0);
+  EXPECT_NEAR(sim.truePose().yaw, M_PI / 8, 1e-6);
+  EXPECT_NEAR(sim.now(), o.sample_duration, 0.05 + 1e-9);
+  // After a turn in place (90°; tall turns at 0.2 rad/s) the walk still lasts Δt_sample (tall
+  // walks 0.375 m of the 0.725 m to the bounds in it).
+  Simulator turning(w, 4, {}, Pose2{Position2(0.5, 1.025), 0.0});
+  Controller d(turning, o);
+  EXPECT_GE(d.startForwardSampling(1, w->bounds(), [](const Position2& p) { return p.x() < 0.52; }),
+            0.5);
+  Seconds walked = 0.0;
+  while (d.samplingActive() && turning.now() < 100) {
+    cycle(d, turning);
+    walked += turning.lastMotion().walk_time;
+  }
+  EXPECT_NEAR(turning.truePose().yaw, M_PI / 2, 1e-6);
+  EXPECT_NEAR(walked, o.sample_duration, 0.05 + 1e-9);
+  // The turn ends inside a 0.05 s step, so the end is two steps' rounding from turn + walk.
+  EXPECT_NEAR(turning.now(), o.sample_duration + (M_PI / 2) / 0.2, 0.1 + 1e-9);
+}
+
 TEST(Controller, CostModelPicksTheGaitOfTheCentreCellByDefault) {
   const auto w = tiny();
   Simulator sim(w, 5, {}, Pose2{Position2(0.525, 1.025), 0.0});

@@ -139,6 +139,9 @@ class Controller {
   Seconds fallback_until_ = 0.0;
   bool sampling_ = false;
   Seconds sampling_until_ = 0.0;
+  Seconds sampling_start_ = 0.0;     ///< when the sampling motion was commanded
+  Seconds sampling_duration_ = 0.0;  ///< Δt_sample of the current motion
+  bool sampling_walking_ = false;    ///< the robot has walked since the motion was commanded
   Seconds last_stamp_ = -1.0;
   int stuck_events_ = 0;
   std::vector<Seconds> gait_time_;
