@@ -643,8 +643,9 @@ void World::finish(const std::string& source, std::optional<double> obstacle_rou
         }
       }
     if (!best_cell)
-      ctx.fail("the world has no valid robot position (footprint radius " +
-               formatNumber(spec_.robot.footprint_radius, 12) + " m)");
+      throw NoValidRobotPosition(ctx.file +
+                                 ": the world has no valid robot position (footprint radius " +
+                                 formatNumber(spec_.robot.footprint_radius, 12) + " m)");
     spec_.start = Pose2{geometry_.center(*best_cell), 0.0};
   }
   auto checkPoint = [&](const std::string& what, const Position2& q) {

@@ -175,11 +175,9 @@ World buildWorld(const mapping::ElevationGrid& grid, const TerrainRules& rules,
                             rules.source);
     if (report) *report = rep;
     return w;
-  } catch (const InvalidInput& e) {
+  } catch (const NoValidRobotPosition&) {
     // A world without room for the robot is the clouds' doing (too sparse for the cell size, or
     // holes wider than the filling's reach), not the rules file's: say what was built.
-    const std::string what = e.what();
-    if (what.find("no valid robot position") == std::string::npos) throw;
     throw InvalidInput(
         "the world built with " + rules.source + " has no valid robot position: of " +
         std::to_string(g.size()) + " cells, " + std::to_string(rep.cells_measured) + " measured, " +

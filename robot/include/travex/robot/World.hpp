@@ -12,11 +12,19 @@
 #include <utility>
 #include <vector>
 
+#include "travex/core/Error.hpp"
 #include "travex/core/Grid.hpp"
 #include "travex/core/Parameters.hpp"
 #include "travex/core/Types.hpp"
 
 namespace travex::robot {
+
+/// A world whose footprint fits nowhere (no valid robot position for a default start): bad
+/// input, told apart so that WorldBuilder can say what it built instead.
+class NoValidRobotPosition : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
+};
 
 /// One walking gait (paper Table 2). Only max_speed and turn_rate enter the simulation.
 struct Gait {
