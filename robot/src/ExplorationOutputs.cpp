@@ -24,6 +24,7 @@ NavigationModel navigationModel(Explorer& explorer) {
   NavigationModel m;
   m.geometry = explorer.grid().geometry();
   m.passability = explorer.grid().passability();
+  m.world = explorer.world().name();
   auto& models = explorer.models();
   for (std::size_t g = 0; g < models.size(); ++g) {
     m.gaits.push_back(models.gaitNames()[g]);

@@ -82,7 +82,9 @@ void NavigationModel::save(const std::filesystem::path& dir) const {
     << YAML::Value << geometry.resolution << YAML::Key << "origin" << YAML::Value << YAML::Flow
     << YAML::BeginSeq << geometry.origin.x() << geometry.origin.y() << YAML::EndSeq << YAML::Key
     << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << geometry.width << geometry.height
-    << YAML::EndSeq << YAML::Key << "gaits" << YAML::Value << YAML::Flow << gaits << YAML::EndMap;
+    << YAML::EndSeq << YAML::Key << "gaits" << YAML::Value << YAML::Flow << gaits;
+  if (!world.empty()) y << YAML::Key << "world" << YAML::Value << world;  // optional (version 1)
+  y << YAML::EndMap;
   writeLayerTiff(dir / "passability.tif", passability);
   for (std::size_t g = 0; g < gaits.size(); ++g)
     writeLayerTiff(dir / ("cost_" + gaits[g] + ".tif"), gait_costs[g]);
@@ -112,6 +114,7 @@ NavigationModel NavigationModel::load(const std::filesystem::path& dir) {
     m.geometry.width = y["size"][0].as<int>();
     m.geometry.height = y["size"][1].as<int>();
     m.gaits = y["gaits"].as<std::vector<std::string>>();
+    if (y["world"]) m.world = y["world"].as<std::string>();
   } catch (const YAML::Exception& e) {
     throw InvalidInput(file.string() + ": missing or malformed key: " + e.what());
   }

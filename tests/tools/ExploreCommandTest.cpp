@@ -83,11 +83,32 @@ TEST_F(ExploreCommand, SameSeedGivesIdenticalSummariesAndTheModelDrivesTours) {
 
   // The saved model drives the learned navigator; the baseline needs no model.
   const std::string model = (dir_ / "a" / "model").string();
+  std::string err;
   ASSERT_EQ(
       travex("tour --world '" + kTiny.string() + "' --tour tour1 --navigator learned --model '" +
                  model + "' --out '" + (dir_ / "learned").string() + "'",
-             dir_ / "learned-log"),
+             dir_ / "learned-log", &err),
       0);
+  EXPECT_EQ(err.find("note:"), std::string::npos) << err;
+  // The model records its world; one from another world is accepted with a note.
+  {
+    std::ifstream in(dir_ / "a" / "model" / "navigation.yaml");
+    std::stringstream yaml;
+    yaml << in.rdbuf();
+    ASSERT_NE(yaml.str().find("world: tiny"), std::string::npos) << yaml.str();
+    fs::copy(dir_ / "a" / "model", dir_ / "other-model", fs::copy_options::recursive);
+    std::string text = yaml.str();
+    text.replace(text.find("world: tiny"), 11, "world: elsewhere");
+    std::ofstream(dir_ / "other-model" / "navigation.yaml") << text;
+  }
+  ASSERT_EQ(
+      travex("tour --world '" + kTiny.string() + "' --tour tour1 --navigator learned --model '" +
+                 (dir_ / "other-model").string() + "' --out '" + (dir_ / "other").string() + "'",
+             dir_ / "other-log", &err),
+      0);
+  EXPECT_NE(err.find("note: --model was learned on world 'elsewhere', not on 'tiny'"),
+            std::string::npos)
+      << err;
   ASSERT_EQ(
       travex("tour --world '" + kTiny.string() + "' --tour tour1 --navigator baseline --out '" +
                  (dir_ / "baseline").string() + "'",

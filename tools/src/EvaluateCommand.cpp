@@ -91,6 +91,9 @@ class EvaluateCommand : public Command {
       const std::string model_source =
           model_ ? (fs::path(*model_) / "navigation.yaml").string() : std::string();
       if (model_) model = robot::NavigationModel::load(*model_);
+      if (model && !model->world.empty() && model->world != world->name())
+        std::cerr << "travex evaluate: note: --model was learned on world '" << model->world
+                  << "', not on '" << world->name() << "'\n";
       evaluation = robot::evaluateAgainstWorld(map, *world, params.get("obstacle_roughness"),
                                                model ? &*model : nullptr, model_source);
       head["against"] = "world";

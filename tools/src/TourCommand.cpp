@@ -48,6 +48,11 @@ class TourCommand : public Command {
       throw InvalidConfig("--model: the oracle navigator plans on the world's true costs");
     std::optional<robot::NavigationModel> model;
     if (!model_.empty()) model = robot::NavigationModel::load(model_);
+    // A model from another world is allowed (a transfer experiment), but said: its extent may
+    // overlap this world's by chance (models before this key record no world).
+    if (model && !model->world.empty() && model->world != world->name())
+      std::cerr << "travex tour: note: --model was learned on world '" << model->world
+                << "', not on '" << world->name() << "'\n";
     const bool model_free = nav == robot::Navigator::Baseline || nav == robot::Navigator::Oracle;
     if (!model_free && !model)
       throw InvalidConfig(std::string("--navigator ") + robot::navigatorName(nav) +

@@ -35,6 +35,7 @@ struct NavigationModel {
   Layer passability;               ///< π of the explored map (NaN unknown)
   std::vector<std::string> gaits;  ///< gait names, in the world's order
   std::vector<Layer> gait_costs;   ///< per gait, NaN where the model has no prediction
+  std::string world;               ///< name of the world it was learned on (empty: not recorded)
 
   /// Writes DIR/navigation.yaml (geometry, gaits, files) and one float32 TIFF per layer
   /// (passability.tif, cost_<gait>.tif; row 0 at the top, NaN unknown), each atomically.
