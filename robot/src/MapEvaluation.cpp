@@ -1,6 +1,7 @@
 #include "travex/robot/MapEvaluation.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -35,12 +36,14 @@ mapping::ReferenceLayers worldReference(const World& world) {
   return r;
 }
 
-std::vector<CostAgreement> compareCosts(const NavigationModel& model, const World& world,
-                                        const std::string& model_source) {
+namespace {
+
+/// The world terrain (index) under each model cell's centre (linear index), -1 outside the world.
+/// @throws InvalidInput when no model cell lies on the world.
+std::vector<int> modelCellTerrains(const NavigationModel& model, const World& world,
+                                   const std::string& model_source) {
   const GridGeometry& mg = model.geometry;
   const GridGeometry& wg = world.geometry();
-  const auto& terrains = world.terrains();
-  // The world terrain (index) under each model cell's centre, -1 outside the world.
   std::vector<int> terrain_of(static_cast<std::size_t>(mg.size()), -1);
   bool any = false;
   for (int iy = 0; iy < mg.height; ++iy)
@@ -53,15 +56,31 @@ std::vector<CostAgreement> compareCosts(const NavigationModel& model, const Worl
   if (!any)
     throw InvalidInput(model_source + ": the model's grid does not overlap the world " +
                        world.name());
+  return terrain_of;
+}
+
+/// The model's cost layer of world gait `gait`. @throws InvalidInput when it has none.
+const Layer& modelCostLayer(const NavigationModel& model, const Gait& gait,
+                            const std::string& model_source) {
+  const auto it = std::find(model.gaits.begin(), model.gaits.end(), gait.name);
+  if (it == model.gaits.end())
+    throw InvalidInput(model_source + ": the model has no cost layer for the world's gait '" +
+                       gait.name + "'");
+  return model.gait_costs[static_cast<std::size_t>(it - model.gaits.begin())];
+}
+
+}  // namespace
+
+std::vector<CostAgreement> compareCosts(const NavigationModel& model, const World& world,
+                                        const std::string& model_source) {
+  const GridGeometry& mg = model.geometry;
+  const auto& terrains = world.terrains();
+  const std::vector<int> terrain_of = modelCellTerrains(model, world, model_source);
 
   std::vector<CostAgreement> out;
   for (std::size_t g = 0; g < world.gaits().size(); ++g) {
     const Gait& gait = world.gaits()[g];
-    const auto it = std::find(model.gaits.begin(), model.gaits.end(), gait.name);
-    if (it == model.gaits.end())
-      throw InvalidInput(model_source + ": the model has no cost layer for the world's gait '" +
-                         gait.name + "'");
-    const Layer& cost = model.gait_costs[static_cast<std::size_t>(it - model.gaits.begin())];
+    const Layer& cost = modelCostLayer(model, gait, model_source);
     CostAgreement a;
     a.gait = gait.name;
     std::vector<std::vector<double>> values(terrains.size());
@@ -115,6 +134,70 @@ std::vector<CostAgreement> compareCosts(const NavigationModel& model, const Worl
   return out;
 }
 
+std::optional<GaitChoiceAgreement> compareGaitChoice(const NavigationModel& model,
+                                                     const World& world,
+                                                     const std::vector<CostAgreement>& cost,
+                                                     const std::string& model_source) {
+  const auto& gaits = world.gaits();
+  const auto& terrains = world.terrains();
+  if (gaits.size() < 2) return std::nullopt;  // one gait: Eq. 13 has nothing to choose
+  assert(cost.size() == gaits.size());
+
+  // Per terrain, the model cells where every gait has a finite cost: where Eq. 13 compares them.
+  std::vector<const Layer*> layers;
+  for (const Gait& gait : gaits) layers.push_back(&modelCostLayer(model, gait, model_source));
+  const std::vector<int> terrain_of = modelCellTerrains(model, world, model_source);
+  std::vector<std::size_t> cells(terrains.size(), 0);
+  for (std::size_t i = 0; i < terrain_of.size(); ++i) {
+    if (terrain_of[i] < 0) continue;
+    const bool all = std::all_of(layers.begin(), layers.end(), [i](const Layer* l) {
+      return std::isfinite(l->data()[static_cast<Eigen::Index>(i)]);
+    });
+    if (all) ++cells[static_cast<std::size_t>(terrain_of[i])];
+  }
+
+  GaitChoiceAgreement out;
+  std::size_t agreeing = 0, cells_all = 0, cells_agreeing = 0;
+  for (std::size_t t = 0; t < terrains.size(); ++t) {
+    // Both sides are compared across gaits on their own scale: the model's Eq. 20 of v_max / v
+    // (one v_max for every gait) is strictly increasing in the true 1/v, so the argmins match.
+    double m_min = std::numeric_limits<double>::infinity(), t_min = m_min;
+    bool modelled = true;
+    for (const auto& a : cost) {
+      assert(a.terrains.size() == terrains.size());
+      const TerrainCostAgreement& tc = a.terrains[t];
+      if (!std::isfinite(tc.model_median)) modelled = false;
+      m_min = std::min(m_min, tc.model_median);
+      t_min = std::min(t_min, tc.true_relative);
+    }
+    if (!modelled || !std::isfinite(t_min)) continue;  // a gait without a median, or a wall
+    TerrainGaitChoice c;
+    c.id = terrains[t].id;
+    c.name = terrains[t].name;
+    c.cells = cells[t];
+    for (std::size_t g = 0; g < gaits.size(); ++g) {
+      const TerrainCostAgreement& tc = cost[g].terrains[t];
+      if (tc.model_median == m_min) c.model_cheapest.push_back(gaits[g].name);
+      // Speeds equal in exact arithmetic (0.05 · 0.25 and 0.0125 · 1) may differ by an ulp.
+      if (tc.true_relative <= t_min * (1.0 + 1e-9)) c.true_cheapest.push_back(gaits[g].name);
+    }
+    c.agree = std::all_of(
+        c.model_cheapest.begin(), c.model_cheapest.end(), [&c](const std::string& gait) {
+          return std::find(c.true_cheapest.begin(), c.true_cheapest.end(), gait) !=
+                 c.true_cheapest.end();
+        });
+    agreeing += c.agree ? 1 : 0;
+    cells_all += c.cells;
+    cells_agreeing += c.agree ? c.cells : 0;
+    out.terrains.push_back(std::move(c));
+  }
+  if (!out.terrains.empty())
+    out.agreement = static_cast<double>(agreeing) / static_cast<double>(out.terrains.size());
+  if (cells_all > 0)
+    out.agreement_cells = static_cast<double>(cells_agreeing) / static_cast<double>(cells_all);
+  return out;
+}
+
 MapEvaluation evaluateAgainstWorld(const mapping::MapLayers& map, const World& world,
                                    double obstacle_roughness, const NavigationModel* model,
                                    const std::string& model_source) {
@@ -122,7 +205,10 @@ MapEvaluation evaluateAgainstWorld(const mapping::MapLayers& map, const World& w
   o.obstacle_roughness = obstacle_roughness;
   MapEvaluation e;
   e.comparison = mapping::compareMaps(map, worldReference(world), o);
-  if (model) e.cost = compareCosts(*model, world, model_source);
+  if (model) {
+    e.cost = compareCosts(*model, world, model_source);
+    e.gait_choice = compareGaitChoice(*model, world, e.cost, model_source);
+  }
   return e;
 }
 
@@ -144,12 +230,33 @@ json costJson(const std::vector<CostAgreement>& cost) {
   return j;
 }
 
+json gaitChoiceJson(const GaitChoiceAgreement& choice) {
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  // The single cheapest gait, null on a tie (the list names the tied gaits).
+  auto single = [](const std::vector<std::string>& v) {
+    return v.size() == 1 ? json(v.front()) : json(nullptr);
+  };
+  json t = json::object();
+  for (const auto& c : choice.terrains)
+    t[c.name] = {{"id", c.id},
+                 {"cells", c.cells},
+                 {"model", single(c.model_cheapest)},
+                 {"true", single(c.true_cheapest)},
+                 {"agree", c.agree},
+                 {"model_cheapest", c.model_cheapest},
+                 {"true_cheapest", c.true_cheapest}};
+  return {{"agreement", opt(choice.agreement)},
+          {"agreement_cells", opt(choice.agreement_cells)},
+          {"terrains", t}};
+}
+
 json writeEvaluation(const MapEvaluation& evaluation, const fs::path& dir, json head, int scale,
                      const Parameters* params) {
   const double range = mapping::writeComparisonPngs(evaluation.comparison, dir, 0.0, scale);
   json j = std::move(head);
   j.update(mapping::comparisonJson(evaluation.comparison));
   if (!evaluation.cost.empty()) j["cost"] = costJson(evaluation.cost);
+  if (evaluation.gait_choice) j["gait_choice"] = gaitChoiceJson(*evaluation.gait_choice);
   j["elevation_error_png_range_m"] = range;
   if (params) j["parameters"] = params->toJson();
   writeTextAtomically(dir / "summary.json", j.dump(2) + "\n");

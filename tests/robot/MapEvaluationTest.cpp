@@ -1,11 +1,13 @@
 // MapEvaluation: a map against the world it was made from (the tiny world, in simulation), hand
-// counts of coverage, a known bias, and learned costs against true ones.
+// counts of coverage, a known bias, learned costs against true ones, and the gait the model
+// finds cheapest per terrain against the world's.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "TestWorlds.hpp"
@@ -13,6 +15,7 @@
 #include "travex/robot/ExplorationOutputs.hpp"
 #include "travex/robot/Explorer.hpp"
 #include "travex/robot/MapEvaluation.hpp"
+#include "travex/robot/Tour.hpp"
 
 namespace travex::robot {
 namespace {
@@ -90,6 +93,10 @@ TEST(MapEvaluation, TheExplorersMapOfTinyIsWithinTwoCentimetres) {
   EXPECT_DOUBLE_EQ(*e.cost[0].rank_agreement, 1.0);
   ASSERT_TRUE(e.cost[0].ratio_error.has_value());
   EXPECT_LT(*e.cost[0].ratio_error, std::log(2.0));
+  // And it takes fast on pavement, tall on turf, as the world has it.
+  ASSERT_TRUE(e.gait_choice.has_value());
+  ASSERT_TRUE(e.gait_choice->agreement.has_value());
+  EXPECT_DOUBLE_EQ(*e.gait_choice->agreement, 1.0);
 
   // writeExplorationOutputs writes the same figures into evaluation/.
   const fs::path out = fs::temp_directory_path() / ("travex-mapeval-" + std::to_string(::getpid()));
@@ -99,6 +106,7 @@ TEST(MapEvaluation, TheExplorersMapOfTinyIsWithinTwoCentimetres) {
   EXPECT_DOUBLE_EQ(j["coverage"].get<double>(), c.coverage);
   EXPECT_DOUBLE_EQ(j["elevation_error"]["rmse"].get<double>(), c.elevation.rmse);
   EXPECT_TRUE(j["cost"].contains("tall"));
+  EXPECT_TRUE(j.contains("gait_choice"));
   for (const char* png :
        {"elevation_error.png", "passability_disagreement.png", "unknown_cells.png"})
     EXPECT_TRUE(fs::exists(out / "evaluation" / png)) << png;
@@ -169,6 +177,182 @@ TEST(MapEvaluation, RankAgreementLeavesOutTerrainsTheGaitCannotWalk) {
   EXPECT_DOUBLE_EQ(*c[0].rank_agreement, 1.0);
   ASSERT_TRUE(c[1].rank_agreement.has_value());
   EXPECT_DOUBLE_EQ(*c[1].rank_agreement, 1.0);
+}
+
+/// A flat world of 10-column bands (0.5 m at 0.05 m), band k of terrain index k: 200 cells each.
+World bandWorld(const WorldSpec& spec) {
+  const int bands = static_cast<int>(spec.terrains.size());
+  return test::makeWorld(
+      spec, 10 * bands, 20, 0.05, [](const Position2&) { return 0.0; },
+      [](const Position2& p) { return static_cast<int>(p.x() / 0.5); });
+}
+
+const TerrainGaitChoice* choiceOf(const GaitChoiceAgreement& c, const std::string& terrain) {
+  for (const auto& t : c.terrains)
+    if (t.name == terrain) return &t;
+  return nullptr;
+}
+
+using Names = std::vector<std::string>;
+
+TEST(MapEvaluation, GaitChoiceOfTheTrueModelAgreesOnEveryWalkableTerrain) {
+  // Pavement (fast 1, tall 1 of 0.05 and 0.0125 m/s), turf (0.03, 0.8) and a wall nobody walks.
+  // True costs: pavement fast 20 < tall 80 s/m, turf tall 100 < fast 666.7 s/m. The oracle's
+  // model (Eq. 20 of v_max / v) orders the gaits so; the wall has no cost, so it is not listed.
+  WorldSpec spec = test::exampleSpec();
+  spec.terrains.push_back({2, "wall", {0.0, 0.0}});
+  const World w = bandWorld(spec);
+  const NavigationModel truth = trueNavigationModel(w, test::worldParameters(w));
+  const auto cost = compareCosts(truth, w, "m");
+  const auto c = compareGaitChoice(truth, w, cost, "m");
+  ASSERT_TRUE(c.has_value());
+  ASSERT_EQ(c->terrains.size(), 2u);
+  EXPECT_EQ(c->terrains[0].name, "pavement");
+  EXPECT_EQ(c->terrains[0].model_cheapest, Names{"fast"});
+  EXPECT_EQ(c->terrains[0].true_cheapest, Names{"fast"});
+  EXPECT_EQ(c->terrains[1].name, "turf");
+  EXPECT_EQ(c->terrains[1].model_cheapest, Names{"tall"});
+  EXPECT_EQ(c->terrains[1].true_cheapest, Names{"tall"});
+  EXPECT_EQ(c->terrains[1].cells, 200u);
+  ASSERT_TRUE(c->agreement.has_value());
+  EXPECT_DOUBLE_EQ(*c->agreement, 1.0);
+  ASSERT_TRUE(c->agreement_cells.has_value());
+  EXPECT_DOUBLE_EQ(*c->agreement_cells, 1.0);
+}
+
+TEST(MapEvaluation, GaitChoiceFlagsGaitsSwappedOnATerrainThatRatioErrorCannotSee) {
+  // Each gait's costs are right up to its own scale (ratio error 0, τ = 1): fast 1 : 33.3 as
+  // 20 : 666.7 s/m, tall 40 : 50 as 80 : 100 s/m. But tall is priced 40× fast on pavement (the
+  // truth: 4×), so on turf the model takes fast at 33.3 over tall at 50, where tall is 6.7×
+  // cheaper. Pavement is one band (200 cells), turf two (400).
+  const World w = test::makeWorld(
+      test::exampleSpec(), 30, 20, 0.05, [](const Position2&) { return 0.0; },
+      [](const Position2& p) { return p.x() < 0.5 ? 0 : 1; });
+  const NavigationModel m = constantModel(w, {{1.0f, 100.0f / 3.0f}, {40.0f, 50.0f}});
+  const auto cost = compareCosts(m, w, "m");
+  for (const auto& a : cost) {
+    ASSERT_TRUE(a.ratio_error.has_value()) << a.gait;
+    EXPECT_NEAR(*a.ratio_error, 0.0, 1e-6) << a.gait;
+    ASSERT_TRUE(a.rank_agreement.has_value()) << a.gait;
+    EXPECT_DOUBLE_EQ(*a.rank_agreement, 1.0) << a.gait;
+  }
+  const auto c = compareGaitChoice(m, w, cost, "m");
+  ASSERT_TRUE(c.has_value());
+  ASSERT_EQ(c->terrains.size(), 2u);
+  const TerrainGaitChoice* turf = choiceOf(*c, "turf");
+  ASSERT_NE(turf, nullptr);
+  EXPECT_EQ(turf->model_cheapest, Names{"fast"});
+  EXPECT_EQ(turf->true_cheapest, Names{"tall"});
+  EXPECT_FALSE(turf->agree);
+  EXPECT_EQ(turf->cells, 400u);
+  ASSERT_TRUE(c->agreement.has_value());
+  EXPECT_DOUBLE_EQ(*c->agreement, 0.5);
+  ASSERT_TRUE(c->agreement_cells.has_value());
+  EXPECT_DOUBLE_EQ(*c->agreement_cells, 200.0 / 600.0);
+  const auto j = gaitChoiceJson(*c);
+  EXPECT_EQ(j["terrains"]["turf"]["model"], "fast");
+  EXPECT_EQ(j["terrains"]["turf"]["true"], "tall");
+  EXPECT_EQ(j["terrains"]["turf"]["agree"], false);
+  EXPECT_EQ(j["terrains"]["turf"]["cells"], 400);
+  EXPECT_EQ(j["terrains"]["pavement"]["model"], "fast");
+  EXPECT_EQ(j["terrains"]["pavement"]["agree"], true);
+  EXPECT_DOUBLE_EQ(j["agreement"].get<double>(), 0.5);
+}
+
+TEST(MapEvaluation, GaitChoiceTiesAgreeOnlyWhenEveryTiedModelGaitIsTrulyCheapest) {
+  // tall's top speed 0.02 m/s. Pavement: fast 20 < tall 50 s/m. Mud and sand (0.1, 0.25): both
+  // 1/0.005 = 200 s/m, which double arithmetic misses by an ulp (0.05·0.1 ≠ 0.02·0.25). Turf:
+  // tall 62.5 < fast 666.7 s/m.
+  WorldSpec spec = test::exampleSpec();
+  spec.gaits[1].max_speed = 0.02;
+  spec.terrains = {{0, "pavement", {1.0, 1.0}},
+                   {1, "mud", {0.1, 0.25}},
+                   {2, "sand", {0.1, 0.25}},
+                   {3, "turf", {0.03, 0.8}}};
+  const World w = bandWorld(spec);
+  // The model ties on pavement (it cannot tell: Eq. 13 would take fast by its order, right by
+  // luck) and on sand, prefers tall on mud and, wrongly, fast on turf.
+  const NavigationModel m =
+      constantModel(w, {{2.0f, 5.0f, 3.0f, 10.0f}, {2.0f, 4.0f, 3.0f, 12.0f}});
+  const auto c = compareGaitChoice(m, w, compareCosts(m, w, "m"), "m");
+  ASSERT_TRUE(c.has_value());
+  ASSERT_EQ(c->terrains.size(), 4u);
+  const Names both{"fast", "tall"};
+  EXPECT_EQ(c->terrains[0].model_cheapest, both);
+  EXPECT_EQ(c->terrains[0].true_cheapest, Names{"fast"});
+  EXPECT_FALSE(c->terrains[0].agree);
+  EXPECT_EQ(c->terrains[1].model_cheapest, Names{"tall"});
+  EXPECT_EQ(c->terrains[1].true_cheapest, both);
+  EXPECT_TRUE(c->terrains[1].agree);
+  EXPECT_EQ(c->terrains[2].model_cheapest, both);
+  EXPECT_EQ(c->terrains[2].true_cheapest, both);
+  EXPECT_TRUE(c->terrains[2].agree);
+  EXPECT_FALSE(c->terrains[3].agree);
+  EXPECT_DOUBLE_EQ(*c->agreement, 0.5);
+  // A tie is null in `model` / `true`; the lists name the tied gaits.
+  const auto j = gaitChoiceJson(*c);
+  EXPECT_TRUE(j["terrains"]["pavement"]["model"].is_null());
+  EXPECT_EQ(j["terrains"]["pavement"]["true"], "fast");
+  EXPECT_EQ(j["terrains"]["mud"]["model"], "tall");
+  EXPECT_TRUE(j["terrains"]["mud"]["true"].is_null());
+  EXPECT_EQ(j["terrains"]["sand"]["model_cheapest"], nlohmann::json(both));
+  EXPECT_EQ(j["terrains"]["sand"]["true_cheapest"], nlohmann::json(both));
+}
+
+TEST(MapEvaluation, GaitChoiceComparesOnlyWalkableGaitsOnTerrainsEveryGaitModels) {
+  // Pavement: tall has no model median, so it is not compared. Gravel (fast cannot walk it): the
+  // model, which does not learn obstacles, prices fast lower, but only tall can be truly cheapest.
+  // A wall nobody walks is not compared, although both gaits have a median on its top.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  WorldSpec spec = test::exampleSpec();
+  spec.terrains.push_back({2, "gravel", {0.0, 0.5}});
+  spec.terrains.push_back({3, "wall", {0.0, 0.0}});
+  const World w = bandWorld(spec);
+  const NavigationModel m = constantModel(w, {{1.0f, 33.0f, 2.0f, 3.0f}, {nan, 5.0f, 8.0f, 4.0f}});
+  const auto c = compareGaitChoice(m, w, compareCosts(m, w, "m"), "m");
+  ASSERT_TRUE(c.has_value());
+  ASSERT_EQ(c->terrains.size(), 2u);
+  EXPECT_EQ(c->terrains[0].name, "turf");
+  EXPECT_TRUE(c->terrains[0].agree);
+  EXPECT_EQ(c->terrains[1].name, "gravel");
+  EXPECT_EQ(c->terrains[1].model_cheapest, Names{"fast"});
+  EXPECT_EQ(c->terrains[1].true_cheapest, Names{"tall"});
+  EXPECT_FALSE(c->terrains[1].agree);
+  EXPECT_DOUBLE_EQ(*c->agreement, 0.5);
+
+  // A gait without any median: nothing to compare, agreement null (not 0 or 1).
+  const NavigationModel none = constantModel(w, {{1.0f, 33.0f, 2.0f, 3.0f}, {nan, nan, nan, nan}});
+  const auto empty = compareGaitChoice(none, w, compareCosts(none, w, "m"), "m");
+  ASSERT_TRUE(empty.has_value());
+  EXPECT_TRUE(empty->terrains.empty());
+  EXPECT_FALSE(empty->agreement.has_value());
+  EXPECT_FALSE(empty->agreement_cells.has_value());
+  EXPECT_TRUE(gaitChoiceJson(*empty)["agreement"].is_null());
+}
+
+TEST(MapEvaluation, GaitChoiceIsLeftOutOfASingleGaitWorldsSummary) {
+  WorldSpec one = test::exampleSpec();
+  one.gaits.resize(1);
+  for (auto& t : one.terrains) t.speed.resize(1);
+  const World w1 = bandWorld(one);
+  const World w2 = bandWorld(test::exampleSpec());
+  const auto map = [](const World& w) { return truthMap(w, [](int, int) { return true; }); };
+  const fs::path out =
+      fs::temp_directory_path() / ("travex-gaitchoice-" + std::to_string(::getpid()));
+  const NavigationModel m1 = constantModel(w1, {{1.0f, 33.0f}});
+  const MapEvaluation e1 = evaluateAgainstWorld(map(w1), w1, w1.obstacleRoughness(), &m1, "m");
+  EXPECT_EQ(e1.cost.size(), 1u);
+  EXPECT_FALSE(e1.gait_choice.has_value());
+  EXPECT_FALSE(writeEvaluation(e1, out / "one", nlohmann::json::object()).contains("gait_choice"));
+  const NavigationModel m2 = constantModel(w2, {{1.0f, 33.0f}, {4.0f, 5.0f}});
+  const MapEvaluation e2 = evaluateAgainstWorld(map(w2), w2, w2.obstacleRoughness(), &m2, "m");
+  ASSERT_TRUE(e2.gait_choice.has_value());
+  const nlohmann::json j = writeEvaluation(e2, out / "two", nlohmann::json::object());
+  ASSERT_TRUE(j.contains("gait_choice"));
+  EXPECT_DOUBLE_EQ(j["gait_choice"]["agreement"].get<double>(), 1.0);
+  std::ifstream in(out / "two" / "summary.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["gait_choice"], j["gait_choice"]);
+  fs::remove_all(out);
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ TEST(EvaluateCommand, AnExploredMapAgainstItsWorldAndModel) {
   const json s = readJson(fs::path(ev) / "summary.json");
   for (const char* key :
        {"map", "against", "resolution", "coverage", "overlap_cells", "elevation_error",
-        "passability", "color_error_mean", "cost", "resampling", "parameters"})
+        "passability", "color_error_mean", "cost", "gait_choice", "resampling", "parameters"})
     EXPECT_TRUE(s.contains(key)) << key;
   for (const char* key : {"mean", "rmse", "p95"}) EXPECT_TRUE(s["elevation_error"].contains(key));
   for (const char* key : {"tp", "fp", "tn", "fn", "precision", "recall"})
@@ -59,6 +59,11 @@ TEST(EvaluateCommand, AnExploredMapAgainstItsWorldAndModel) {
   EXPECT_EQ(own["elevation_error"], s["elevation_error"]);
   EXPECT_EQ(own["passability"], s["passability"]);
   EXPECT_EQ(own["cost"], s["cost"]);
+  ASSERT_TRUE(own.contains("gait_choice") && s.contains("gait_choice"));
+  EXPECT_EQ(own["gait_choice"], s["gait_choice"]);
+  // tiny: fast on pavement, tall on turf, for the explored model as for the world.
+  ASSERT_TRUE(s["gait_choice"]["agreement"].is_number()) << s["gait_choice"].dump();
+  EXPECT_DOUBLE_EQ(s["gait_choice"]["agreement"].get<double>(), 1.0) << s["gait_choice"].dump();
   // explored_area_m2 of explore is the covered area.
   const json es = readJson(fs::path(ex) / "summary.json");
   EXPECT_NEAR(s["covered_cells"].get<double>() * 0.0025, es["explored_area_m2"].get<double>(),

@@ -97,12 +97,28 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
       }
       EXPECT_NEAR(c["ratio_error"]["mean"].get<double>(), sum / 2, 1e-12) << m << " " << g;
     }
+  // The cross-gait check (which gait is cheapest per terrain), aggregated the same way.
+  ASSERT_TRUE(rep.contains("gait_choice"));
+  for (const char* m : {"proposed", "greedy"}) {
+    ASSERT_TRUE(rep["gait_choice"].contains(m)) << m;
+    const json& c = rep["gait_choice"][m]["agreement"];
+    expectStats(c, 2, std::string(m) + " gait_choice");
+    double sum = 0.0;
+    for (int s = 1; s <= 2; ++s) {
+      std::ifstream ev(out / "runs" / (std::string(m) + "-" + std::to_string(s)) / "explore" /
+                       "evaluation" / "summary.json");
+      sum += json::parse(ev)["gait_choice"]["agreement"].get<double>();
+    }
+    EXPECT_NEAR(c["mean"].get<double>(), sum / 2, 1e-12) << m;
+    expectStats(rep["gait_choice"][m]["agreement_cells"], 2, std::string(m) + " cells");
+  }
   // tiny's fast gait: turf far above pavement, as the world has it (τ = 1).
   EXPECT_DOUBLE_EQ(rep["cost_models"]["proposed"]["fast"]["rank_agreement"]["mean"].get<double>(),
                    1.0);
   EXPECT_TRUE(rep["mann_whitney"].contains("cost_models fast ratio_error proposed vs greedy"));
   const std::string md = slurp(out / "report.md");
   EXPECT_NE(md.find("Learned cost models against the world's costs"), std::string::npos);
+  EXPECT_NE(md.find("| method | gait choice agreement | cells-weighted |"), std::string::npos);
   EXPECT_NE(md.find("proposed/learned ÷ baseline"), std::string::npos);
   EXPECT_NE(md.find("proposed/learned ÷ oracle"), std::string::npos);
   // Every tour row shows each reached segment's mean ± std (the report once printed "–" there).

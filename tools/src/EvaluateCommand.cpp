@@ -134,8 +134,15 @@ class EvaluateCommand : public Command {
     const auto& c = evaluation.comparison;
     std::cout << "travex evaluate: coverage " << c.coverage << ", elevation RMSE "
               << c.elevation.rmse << " m (mean " << c.elevation.mean << " m) over "
-              << c.elevation.cells << " cells, resampling " << mapping::resamplingName(c.resampling)
-              << "; wrote " << out.string() << "\n";
+              << c.elevation.cells << " cells, resampling "
+              << mapping::resamplingName(c.resampling);
+    if (const auto& gc = evaluation.gait_choice) {
+      const auto agree = std::count_if(gc->terrains.begin(), gc->terrains.end(),
+                                       [](const robot::TerrainGaitChoice& t) { return t.agree; });
+      std::cout << "; the model picks the cheapest gait on " << agree << " of "
+                << gc->terrains.size() << " terrains";
+    }
+    std::cout << "; wrote " << out.string() << "\n";
     return 0;
   }
 

@@ -356,15 +356,25 @@ class ExperimentCommand : public Command {
     // evaluation/summary.json (travex explore compares its model with the world: ratio error and
     // Kendall's τ per gait, docs/decisions/evaluation.md). A tour only shows a model's errors
     // where its route depends on them; this shows them all.
-    json models_json = json::object();
+    json models_json = json::object(), choice_json = json::object();
     std::map<std::string, std::map<std::string, std::vector<double>>> ratio_values;
     std::vector<std::string> gait_names;
     for (const auto& g : world->gaits()) gait_names.push_back(g.name);
     for (const auto& m : methods) {
       std::map<std::string, std::vector<double>> ratio, tau;
+      std::vector<double> choice, choice_cells;
       for (auto s : seeds) {
         const json ev = readRun(out / "runs" / (m + "-" + std::to_string(s)) / "explore",
                                 fs::path("evaluation") / "summary.json");
+        // Whether the model orders the gaits right per terrain (Eq. 13's choice), which the
+        // per-gait figures, each scaled to its own cheapest terrain, cannot show.
+        if (ev.is_object() && ev.contains("gait_choice") && ev["gait_choice"].is_object()) {
+          const json& gc = ev["gait_choice"];
+          if (gc.contains("agreement") && gc["agreement"].is_number())
+            choice.push_back(gc["agreement"].get<double>());
+          if (gc.contains("agreement_cells") && gc["agreement_cells"].is_number())
+            choice_cells.push_back(gc["agreement_cells"].get<double>());
+        }
         if (!ev.is_object() || !ev.contains("cost") || !ev["cost"].is_object()) continue;
         for (const auto& [g, c] : ev["cost"].items()) {
           if (c.contains("ratio_error") && c["ratio_error"].is_number())
@@ -378,8 +388,11 @@ class ExperimentCommand : public Command {
         mj[g] = {{"ratio_error", stats(ratio[g])}, {"rank_agreement", stats(tau[g])}};
       models_json[m] = mj;
       ratio_values[m] = ratio;
+      if (gait_names.size() > 1)
+        choice_json[m] = {{"agreement", stats(choice)}, {"agreement_cells", stats(choice_cells)}};
     }
     report["cost_models"] = models_json;
+    if (gait_names.size() > 1) report["gait_choice"] = choice_json;
 
     json tours_json = json::object();
     std::map<std::string, std::map<std::string, std::vector<double>>> totals;
@@ -602,6 +615,17 @@ class ExperimentCommand : public Command {
         for (const auto& [g, v] : r["cost_models"][m].items())
           o << "| " << m << " | " << g << " | " << pm(v["ratio_error"], 3) << " | "
             << pm(v["rank_agreement"], 3) << " |\n";
+      }
+      if (r.contains("gait_choice") && !r["gait_choice"].empty()) {
+        o << "\nGait choice: the share of terrains (and of the model's cells) on which the "
+             "model's cheapest gait is the world's (1 = Eq. 13 picks the right gait on every "
+             "terrain).\n\n| method | gait choice agreement | cells-weighted |\n|---|---|---|\n";
+        for (const auto& m : methods) {
+          if (!r["gait_choice"].contains(m)) continue;
+          const json& v = r["gait_choice"][m];
+          o << "| " << m << " | " << pm(v["agreement"], 3) << " | " << pm(v["agreement_cells"], 3)
+            << " |\n";
+        }
       }
     }
     o << "\n## Mann–Whitney U tests\n\n| comparison | U | p (two-sided) | p (first smaller) "
