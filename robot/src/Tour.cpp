@@ -59,6 +59,10 @@ void writeLayerTiff(const std::filesystem::path& file, const Layer& layer) {
 }
 
 Layer readLayerTiff(const std::filesystem::path& file, int W, int H) {
+  // Checked first: OpenCV logs its own warning line for a file it cannot open.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InvalidInput(file.string() + ": missing (the model folder lacks this layer)");
   const cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   if (img.empty()) throw InvalidInput(file.string() + ": missing or not a readable TIFF");
   if (img.type() != CV_32F || img.cols != W || img.rows != H)

@@ -2,9 +2,12 @@
 // beating the baseline where the turf lies on the way, and waypoints a map did not fully cover.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <string>
 
 #include "TestWorlds.hpp"
 #include "travex/core/Error.hpp"
@@ -127,6 +130,33 @@ TEST(Tour, TheOracleUsesTheTallGaitOnTurfAndBeatsTheBaseline) {
   EXPECT_THROW((void)driveTour(w, tour, Navigator::Oracle, &model, p, 3), InvalidConfig);
   EXPECT_EQ(parseNavigator("oracle"), Navigator::Oracle);
   EXPECT_STREQ(navigatorName(Navigator::Oracle), "oracle");
+}
+
+TEST(Tour, ANavigationModelSavedIsLoadedBackWithItsWorldAndAMissingLayerIsNamed) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  NavigationModel m = exactModel(*w);
+  m.world = "tiny";
+  m.passability(3, 4) = std::numeric_limits<float>::quiet_NaN();
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("travex-navmodel-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  m.save(dir);
+  const NavigationModel back = NavigationModel::load(dir);
+  EXPECT_EQ(back.world, "tiny");
+  EXPECT_EQ(back.gaits, m.gaits);
+  EXPECT_TRUE(std::isnan(back.passability(3, 4)));
+  EXPECT_EQ(back.passability(5, 5), m.passability(5, 5));
+  ASSERT_EQ(back.gait_costs.size(), 2u);
+  EXPECT_EQ((back.gait_costs[1] - m.gait_costs[1]).cwiseAbs().maxCoeff(), 0.0f);
+  std::filesystem::remove(dir / "cost_tall.tif");
+  try {
+    (void)NavigationModel::load(dir);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("cost_tall.tif: missing"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Tour, ModelNavigatorsNeedAModel) {
