@@ -277,6 +277,29 @@ TEST(Igng, StateRoundTripAndValidation) {
   igng.adaptBatch(table, r1);
   copy.adaptBatch(table, r2);
   expectSameNetwork(copy, igng);
+
+  // A batch leaves every edge at age 0 (each cluster's two neurons refresh their edge), so also
+  // round-trip the small network of the test above after two step-3 rounds: edge 0–2 at age 2 =
+  // a_max, neurons aged 0, 2, 2, the last two mature. One more round deletes 0–2 and neuron 2 in
+  // both, which needs the ages, maturity and edge list restored exactly.
+  {
+    Igng::Options o;
+    o.sigma = 0.5;
+    o.age_max = 2;
+    o.age_mature = 1;
+    Igng small(2, o);
+    for (const Eigen::Vector2d x : {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0),
+                                    Eigen::Vector2d(-0.45, 0), Eigen::Vector2d(0.03, 0),
+                                    Eigen::Vector2d(0.03, 0)})
+      small.adapt(x);
+    ASSERT_EQ(small.edges().size(), 2u);
+    Igng small_copy = Igng::fromState(2, o, small.neurons(), small.edges(), small.nextId());
+    expectSameNetwork(small_copy, small);
+    small.adapt(Eigen::Vector2d(0.03, 0));
+    small_copy.adapt(Eigen::Vector2d(0.03, 0));
+    EXPECT_EQ(small.neurons().size(), 2u);
+    expectSameNetwork(small_copy, small);
+  }
   auto neurons = igng.neurons();
   neurons[0].weight = Eigen::VectorXd::Zero(3);
   EXPECT_THROW(
