@@ -194,14 +194,19 @@ TEST(CostMeasurement, TheStuckWindowIsMeasuredOnTheTerrainThatStoppedTheRobot) {
     const auto o = m.addSample(s);
     if (t <= 25.0 + 1e-9) {
       if (t >= 20.0 + 1e-9 && t < 25.0 - 1e-9) {
+        // The last Δt = 5 s: (25 − t) s of pavement at v_fast, (t − 20) s of turf at v_turf.
         ASSERT_TRUE(m.meanWalkingSpeed().has_value());
+        EXPECT_NEAR(*m.meanWalkingSpeed(), (v_fast * (25.0 - t) + v_turf * (t - 20.0)) / 5.0, 1e-9)
+            << "t = " << t;
       }
       if (o) max_before = std::max(max_before, o->relative_cost);
     } else if (std::abs(t - 25.05) < 1e-9) {
       at_change = o;
     }
   }
-  EXPECT_LT(*m.meanWalkingSpeed(), 1.0);  // bookkeeping still runs
+  // Bookkeeping still runs across the gait change: the last Δt (35–40 s) is tall at v_tall.
+  ASSERT_TRUE(m.meanWalkingSpeed().has_value());
+  EXPECT_NEAR(*m.meanWalkingSpeed(), v_tall, 1e-9);
   ASSERT_TRUE(at_change.has_value());
   EXPECT_EQ(at_change->gait, 0);
   EXPECT_NEAR(at_change->relative_cost, v_fast / v_turf, 0.05 * v_fast / v_turf);

@@ -91,9 +91,43 @@ TEST(CostStore, StateRoundTrip) {
   const CostStore copy = CostStore::fromState(grid(), store.options(), store.costState(),
                                               store.varianceState(), counts);
   EXPECT_EQ(copy.measuredCells(), store.measuredCells());
-  for (int i = 0; i < grid().size(); ++i)
+  EXPECT_EQ(copy.measuredCells(), 12u);
+  EXPECT_TRUE((copy.counts() == store.counts()).all());
+  for (int i = 0; i < grid().size(); ++i) {
+    EXPECT_EQ(copy.has(i), store.has(i)) << i;
     if (store.has(i)) {
       EXPECT_EQ(copy.cost(i), store.cost(i));
+      EXPECT_EQ(copy.varianceState()[static_cast<std::size_t>(i)],
+                store.varianceState()[static_cast<std::size_t>(i)]);
+      EXPECT_EQ(copy.costLayer()(grid().fromLinear(i).x(), grid().fromLinear(i).y()),
+                store.costLayer()(grid().fromLinear(i).x(), grid().fromLinear(i).y()));
+      EXPECT_EQ(copy.varianceLayer()(grid().fromLinear(i).x(), grid().fromLinear(i).y()),
+                store.varianceLayer()(grid().fromLinear(i).x(), grid().fromLinear(i).y()));
+    }
+  }
+  // Both keep filtering alike (Eq. 22 by hand). Cell (2, 2) holds z = 3 then z = 1:
+  // c = (0.1·3 + 1·1)/1.1 = 1.3/1.1, σ² = 0.1/1.1 = 1/11; then z = 2:
+  // c = (0.1·1.3/1.1 + 2/11)/(0.1 + 1/11), σ² = (0.1/11)/(0.1 + 1/11) = 1/21.
+  // Cell (1, 1) holds z = 3 only (c = 3, σ² = 1); then z = 2: c = 2.3/1.1, σ² = 1/11.
+  CostStore restored = copy;
+  EXPECT_EQ(store.insert(CellIndex(2, 2), 2.0), 9);
+  EXPECT_EQ(restored.insert(CellIndex(2, 2), 2.0), 9);
+  const int c22 = grid().linear(2, 2), c11 = grid().linear(1, 1);
+  const double expect_c22 = (0.1 * 1.3 / 1.1 + 2.0 / 11.0) / (0.1 + 1.0 / 11.0);
+  for (const CostStore* s : {&store, &restored}) {
+    EXPECT_NEAR(s->cost(c22), expect_c22, 1e-12);
+    EXPECT_NEAR(s->varianceState()[static_cast<std::size_t>(c22)], 1.0 / 21.0, 1e-12);
+    EXPECT_NEAR(s->cost(c11), 2.3 / 1.1, 1e-12);
+    EXPECT_NEAR(s->varianceState()[static_cast<std::size_t>(c11)], 1.0 / 11.0, 1e-12);
+    EXPECT_EQ(s->counts()(2, 2), 3);
+    EXPECT_EQ(s->counts()(1, 1), 2);
+    EXPECT_EQ(s->measuredCells(), 12u);
+  }
+  for (int i = 0; i < grid().size(); ++i)
+    if (store.has(i)) {
+      EXPECT_EQ(restored.cost(i), store.cost(i));
+      EXPECT_EQ(restored.varianceState()[static_cast<std::size_t>(i)],
+                store.varianceState()[static_cast<std::size_t>(i)]);
     }
   std::vector<double> bad = store.costState();
   bad[static_cast<std::size_t>(grid().linear(2, 2))] = std::numeric_limits<double>::quiet_NaN();
