@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "LearningTestHelpers.hpp"
@@ -29,10 +30,47 @@ namespace {
 constexpr int kFast = 0, kTall = 1;
 
 /// Speeds as fractions of v_max = 0.05 m/s: fast 0.05 m/s, tall 0.0125 m/s (paper Table 2);
-/// turf: fast at 0.03, tall at 0.8 of their maximum speeds (world-format.md example).
+/// turf: fast at 0.03, tall at 0.8 of their maximum speeds (world-format.md example). The fast
+/// gait walks the pavement at 0.8 of v_max (cost 20·tanh(1/16) = 1.2484), away from the prior
+/// 20·tanh(1/20) = 0.9992, so a learned pavement cost cannot be the untouched prior.
 double speedFraction(int gait, bool green) {
-  if (gait == kFast) return green ? 0.03 : 1.0;
+  if (gait == kFast) return green ? 0.03 : 0.8;
   return 0.25 * (green ? 0.8 : 1.0);
+}
+
+/// Eq. 13 by brute force: per cell, the minimum over the gaits' planning costs (NaN never wins)
+/// and its argmin, the lower gait id on ties; NaN / -1 where every gait is NaN.
+/// @return the number of cells where two gaits tie for the minimum.
+int expectEq13(CostModelSet& set) {
+  const Layer best = set.bestCost();
+  const IntLayer gait = set.bestGait();
+  std::vector<Layer> costs;
+  for (std::size_t g = 0; g < set.gaitNames().size(); ++g)
+    costs.push_back(set.model(static_cast<int>(g)).planningCost());
+  int ties = 0;
+  for (int iy = 0; iy < best.cols(); ++iy)
+    for (int ix = 0; ix < best.rows(); ++ix) {
+      float m = std::numeric_limits<float>::quiet_NaN();
+      int arg = -1, equal = 0;
+      for (std::size_t g = 0; g < costs.size(); ++g) {
+        const float v = costs[g](ix, iy);
+        if (std::isnan(v)) continue;
+        if (v == m) ++equal;
+        if (arg < 0 || v < m) {
+          m = v;
+          arg = static_cast<int>(g);
+          equal = 0;
+        }
+      }
+      ties += equal > 0 ? 1 : 0;
+      if (arg < 0) {
+        EXPECT_TRUE(std::isnan(best(ix, iy))) << ix << "," << iy;
+      } else {
+        EXPECT_EQ(best(ix, iy), m) << ix << "," << iy;
+      }
+      EXPECT_EQ(gait(ix, iy), arg) << ix << "," << iy;
+    }
+  return ties;
 }
 
 void sample(CostModelSet& set, int gait, bool green) {
@@ -85,7 +123,7 @@ TEST(CostModelSet, BestGaitAndCostPerCellEq13) {
   // Pavement: the fast gait (cost 1); turf: the tall gait (cost 20 tanh(5/20) = 4.9, not 18.6).
   EXPECT_EQ(gait(10, 30), kFast);
   EXPECT_EQ(gait(70, 30), kTall);
-  EXPECT_NEAR(best(10, 30), lt::transformedCost(1.0), 0.05);
+  EXPECT_NEAR(best(10, 30), lt::transformedCost(0.8), 0.05);
   EXPECT_NEAR(best(70, 30), lt::transformedCost(0.2), 0.05);
   // Each gait orders the terrains correctly.
   const Layer& fast = set.model(kFast).planningCost();
@@ -93,7 +131,10 @@ TEST(CostModelSet, BestGaitAndCostPerCellEq13) {
   EXPECT_LT(fast(10, 30), fast(70, 30));
   EXPECT_LT(tall(10, 30), tall(70, 30));
   EXPECT_NEAR(tall(10, 30), lt::transformedCost(0.25), 0.05);
-  EXPECT_TRUE(((best <= fast) && (best <= tall)).all());
+  EXPECT_NEAR(fast(10, 30), lt::transformedCost(0.8), 0.05);
+  EXPECT_NEAR(fast(70, 30), lt::transformedCost(0.03), 0.05);
+  EXPECT_NEAR(tall(70, 30), lt::transformedCost(0.2), 0.05);
+  expectEq13(set);
   EXPECT_THROW((void)set.model(2), travex::InvalidInput);
   CostObservation o;
   o.gait = 5;
@@ -138,8 +179,9 @@ TEST(CostModelSet, LearnsFromSimulatedSamplingRuns) {
   // Slow runs on turf cover few cells (27 per gait), so the GP still shrinks the turf cost
   // towards the prior mean by (y − m)·(σ_ε²/k)/(σ_s² + σ_ε²/k) ≈ 0.04.
   const Layer best = set.bestCost();
-  EXPECT_NEAR(best(10, 30), lt::transformedCost(1.0), 0.05);
+  EXPECT_NEAR(best(10, 30), lt::transformedCost(0.8), 0.05);
   EXPECT_NEAR(best(70, 30), lt::transformedCost(0.2), 0.1);
+  expectEq13(set);
 }
 
 TEST(CostModelSet, NotFinishedBeforeEveryGaitHasLearned) {
@@ -150,6 +192,11 @@ TEST(CostModelSet, NotFinishedBeforeEveryGaitHasLearned) {
   set.update(table, rng);
   EXPECT_FALSE(set.finished());
   EXPECT_EQ(set.goalCount(), 4u);  // two classes × two gaits
+  // One shared prior and nothing measured: the gaits tie on every cell, and Eq. 13's argmin is
+  // the lower gait id.
+  EXPECT_TRUE((set.model(kFast).planningCost() == set.model(kTall).planningCost()).all());
+  EXPECT_TRUE((set.bestGait() == kFast).all());
+  EXPECT_EQ(expectEq13(set), table.geometry().size());
   for (bool green : {false, true}) sample(set, kFast, green);
   set.update(table, rng);
   EXPECT_TRUE(set.model(kFast).learned());
@@ -157,6 +204,7 @@ TEST(CostModelSet, NotFinishedBeforeEveryGaitHasLearned) {
   EXPECT_FALSE(set.model(kTall).learned());
   EXPECT_FALSE(set.finished());
   EXPECT_EQ(set.goalCount(), 2u);
+  expectEq13(set);  // fast learned, tall still at the prior
 }
 
 TEST(CostModelSet, EachGaitsPriorIsItsIdealTerrainCost) {
