@@ -45,8 +45,8 @@ const travex::learning::ClassState* classAt(const GaitCostModel& m, int ix, int 
 /// Algorithm 9 by brute force over every cell of the grid, compared with the model's goals.
 ///
 /// The specification (paper Algorithm 9, method-notes §5): for each lattice point
-/// p = origin + ((i + ½)d_S, (j + ½)d_S), i·d_S < width·d_ν, j·d_S < height·d_ν, the closest cell ν'
-/// with ‖p − ν'‖ < √2/2·d_S (strict, as in Algorithm 9 line 5) whose learning (eroded) class is
+/// p = origin + ((i + ½)d_S, (j + ½)d_S), i·d_S < width·d_ν, j·d_S < height·d_ν, the closest cell
+/// ν' with ‖p − ν'‖ < √2/2·d_S (strict, as in Algorithm 9 line 5) whose learning (eroded) class is
 /// informative (I_C > 0, before pruning), which has no measured cost and, with a site mask, has a
 /// mask value > 0.5 is a site of its class's goal; at most one site per lattice point; a class with
 /// gain and no site is pruned. The paper gives no tie rule: where cells are equally close to p
@@ -55,10 +55,11 @@ const travex::learning::ClassState* classAt(const GaitCostModel& m, int ix, int 
 void expectAlgorithm9Sites(const GaitCostModel& m, const Layer* mask = nullptr) {
   const GridGeometry& g = m.geometry();
   const double q = m.options().lattice_size / g.resolution;  // d_S in cells
-  const double r2 = q * q / 2.0;                              // (√2/2·d_S)² in cells²
+  const double r2 = q * q / 2.0;                             // (√2/2·d_S)² in cells²
   // Informative classes: I_C > 0 now, or pruned by identifyGoals (which set I_C := 0).
   std::map<int, bool> informative;
-  for (const auto& c : m.classes()) informative[c.terrain.id] = c.information_gain > 0.0 || c.pruned;
+  for (const auto& c : m.classes())
+    informative[c.terrain.id] = c.information_gain > 0.0 || c.pruned;
   const IntLayer& T = m.learningClasses();
 
   // Tie sets of the closest qualifying cells, one per lattice point.
@@ -426,7 +427,8 @@ TEST(GaitCostModel, Eq24CountsOnlyClassesWithMoreThanMinClassSizeMeasuredInterio
   ASSERT_EQ(m.options().min_class_size, 10);
   travex::Rng rng = travex::makeRng(7, "learning");
   const double z = lt::transformedCost(0.8);
-  for (const CellIndex& c : {CellIndex(10, 10), CellIndex(1, 1), CellIndex(20, 0), CellIndex(23, 0)})
+  for (const CellIndex& c :
+       {CellIndex(10, 10), CellIndex(1, 1), CellIndex(20, 0), CellIndex(23, 0)})
     ASSERT_TRUE(m.storeMeasurement(c, z));
   m.update(table, rng);  // L = 9 + 9 + 6 + 6 = 30 ≥ n_L^min
   ASSERT_TRUE(m.learned());

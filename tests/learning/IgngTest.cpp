@@ -190,7 +190,7 @@ TEST(Igng, OldEdgesAndIsolatedMatureNeuronsAreDeletedButEdgelessEmbryosStay) {
       EXPECT_NEAR(igng.neurons()[1].weight.x(), w1, 1e-15) << "round " << round;
       EXPECT_EQ(igng.neurons()[0].weight.y(), 0.0);
       EXPECT_EQ(igng.neurons()[1].weight.y(), 0.0);
-      EXPECT_EQ(edgeAge(0, 1), 0);  // (c)
+      EXPECT_EQ(edgeAge(0, 1), 0);              // (c)
       EXPECT_EQ(igng.neurons()[1].age, round);  // (f)
       EXPECT_EQ(igng.neurons()[1].mature, round > a_mature);
       EXPECT_EQ(igng.neurons()[0].age, 0);  // never a neighbour of a winner
@@ -225,8 +225,8 @@ TEST(Igng, OldEdgesAndIsolatedMatureNeuronsAreDeletedButEdgelessEmbryosStay) {
   Igng::Options o;
   o.sigma = 0.5;
   Igng igng(2, o);
-  for (const Eigen::Vector2d x : {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0),
-                                  Eigen::Vector2d(-0.45, 0), Eigen::Vector2d(0.03, 0)})
+  for (const Eigen::Vector2d& x : {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0),
+                                   Eigen::Vector2d(-0.45, 0), Eigen::Vector2d(0.03, 0)})
     igng.adapt(x);
   EXPECT_NEAR(igng.neurons()[1].weight.x(), 0.0999993, 1e-15);
   EXPECT_NEAR(igng.neurons()[0].weight.x(), 0.00003, 1e-15);
@@ -288,9 +288,9 @@ TEST(Igng, StateRoundTripAndValidation) {
     o.age_max = 2;
     o.age_mature = 1;
     Igng small(2, o);
-    for (const Eigen::Vector2d x : {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0),
-                                    Eigen::Vector2d(-0.45, 0), Eigen::Vector2d(0.03, 0),
-                                    Eigen::Vector2d(0.03, 0)})
+    for (const Eigen::Vector2d& x :
+         {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0), Eigen::Vector2d(-0.45, 0),
+          Eigen::Vector2d(0.03, 0), Eigen::Vector2d(0.03, 0)})
       small.adapt(x);
     ASSERT_EQ(small.edges().size(), 2u);
     Igng small_copy = Igng::fromState(2, o, small.neurons(), small.edges(), small.nextId());
