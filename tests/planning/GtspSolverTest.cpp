@@ -297,9 +297,15 @@ TEST(GtspSolver, GreedyIsTheMyopicBaseline) {
 
 TEST(GtspSolver, GtsplibUpTo150NodesSolvedToOptimumAtDefaults) {
   const fs::path dir = kGtsplib / "instances";
-  const auto optima = readOptima();
-  if (!fs::is_directory(dir) || optima.empty())
+  if (!fs::is_directory(dir) || !fs::is_regular_file(kGtsplib / "OPTIMA.tsv"))
     GTEST_SKIP() << "GTSPLIB data missing: " << kGtsplib;
+  // The data is there: a parse that yields fewer rows is a failure, not missing data.
+  // OPTIMA.tsv lists 29 instances (11eil51 … 207si1032) under its header.
+  const auto optima = readOptima();
+  ASSERT_EQ(optima.size(), 29u);
+  ASSERT_EQ(optima.count("11eil51"), 1u);
+  EXPECT_EQ(optima.at("11eil51"), 174.0);
+  EXPECT_EQ(optima.at("207si1032"), 22306.0);
   int solved = 0;
   for (const auto& [name, opt] : optima) {
     const GtspInstance inst = readGtsplib(dir / (name + ".gtsp"));

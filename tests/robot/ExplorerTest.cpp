@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "TestWorlds.hpp"
+#include "travex/core/Format.hpp"
 #include "travex/robot/Explorer.hpp"
 
 namespace travex::robot {
@@ -58,35 +63,109 @@ TEST(Explorer, SpatialOnlyPlansOnItsReactiveGaitsLearnedCost) {
   const planning::CostMap& cm = e.costMap();
   EXPECT_FALSE(cm.isFlat());
   EXPECT_EQ(cm.gaitCount(), 1);
-  EXPECT_TRUE((cm.bestGait() <= 0).all());
+  // Spatial-only pursues no cost goal.
+  ASSERT_TRUE(e.currentGoal().has_value());
+  EXPECT_FALSE(e.currentGoalGait().has_value());
+  // Cell by cell, the map's best cost is gait 0's learned planning cost of that plan (the step
+  // that planned updates no model after it): where the model predicts, that value; where it
+  // does not (NaN) on a valid robot position, Eq. 18's c_max (fromGaitCosts fills the NaN cells
+  // under a valid footprint). Returns the cells where gait 1's cost is lower, where Eq. 13's
+  // minimum over both gaits would differ.
+  const float c_max = static_cast<float>(p.get("cost_max"));
+  const auto checkPlanCost = [&]() {
+    const planning::CostMap& m = e.costMap();
+    const Layer& fast = e.models().model(0).planningCostLayer();
+    const Layer& tall = e.models().model(1).planningCostLayer();
+    const Layer& valid = e.validPositions();
+    EXPECT_EQ(m.gaitCount(), 1);
+    EXPECT_EQ(m.bestGaitCost().rows(), fast.rows());
+    EXPECT_EQ(m.bestGaitCost().cols(), fast.cols());
+    if (m.bestGaitCost().size() != fast.size()) return 0;
+    int predicted = 0, tall_cheaper = 0, wrong = 0;
+    for (int iy = 0; iy < fast.cols(); ++iy)
+      for (int ix = 0; ix < fast.rows(); ++ix) {
+        const float best = m.bestGaitCost()(ix, iy), c = fast(ix, iy);
+        if (!std::isnan(c)) {
+          ++predicted;
+          wrong += !(best == c);
+          tall_cheaper += !std::isnan(tall(ix, iy)) && tall(ix, iy) < c;
+        } else if (valid(ix, iy) > 0.5f) {
+          wrong += !(best == c_max);
+        } else {
+          wrong += !(std::isnan(best) || best == c_max);
+        }
+      }
+    EXPECT_GT(predicted, 0);
+    EXPECT_EQ(wrong, 0) << "cells whose planning cost is not gait 0's, at " << e.now() << " s";
+    return tall_cheaper;
+  };
+  checkPlanCost();  // the first plan: nothing measured yet, gait 0's prior everywhere
+  // Every later plan until gait 0's model has learned (its cost is no longer one value).
+  const auto learned = [&]() {
+    const Layer& fast = e.models().model(0).planningCostLayer();
+    float lo = INFINITY, hi = -INFINITY;
+    for (Eigen::Index i = 0; i < fast.size(); ++i)
+      if (std::isfinite(fast(i))) {
+        lo = std::min(lo, fast(i));
+        hi = std::max(hi, fast(i));
+      }
+    return hi > lo;
+  };
+  int plans = e.result().replans;
+  while (!learned() && e.now() < 900.0 && e.step())
+    if (e.result().replans != plans) {
+      plans = e.result().replans;
+      checkPlanCost();
+    }
+  ASSERT_TRUE(learned()) << "gait 0 learned nothing by " << e.now() << " s";
+  EXPECT_GT(plans, 1);
   // The proposed method plans on every gait's cost.
   Explorer q(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   while (q.result().replans == 0 && q.now() < 300.0 && q.step()) {
   }
   ASSERT_GT(q.result().replans, 0);
   EXPECT_EQ(q.costMap().gaitCount(), static_cast<int>(w->gaits().size()));
-  // Spatial-only pursues no cost goal.
-  ASSERT_TRUE(e.currentGoal().has_value());
-  EXPECT_FALSE(e.currentGoalGait().has_value());
 }
 
 TEST(Explorer, GoalChangeTriggersReplanning) {
   const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
   const Parameters p = test::worldParameters(*w);
-  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 3);
-  while (e.result().replans == 0 && e.step()) {
+  // Learning (0.1 Hz) and spatial (0.33 Hz) ticks change the goal set on their own, so a twin
+  // with the same seed, never marked, shows what the run does without the mark. Find in the
+  // twin a 1.5 s window (more than the 1 Hz planning period) after its first plan in which it
+  // neither replans nor samples a cost; the marked run is identical up to
+  // the window (same seed), is marked at its start, and must replan inside it.
+  const auto opts = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  const Seconds window = 1.5;
+  Explorer twin(w, p, opts, 3);
+  std::vector<std::pair<Seconds, int>> history;  // (time, replans) before each step
+  std::optional<Seconds> t_mark;
+  int before = -1;
+  while (!t_mark && twin.now() < 300.0) {
+    const bool quiet = !twin.controller().samplingActive() && twin.result().replans > 0;
+    history.emplace_back(twin.now(), quiet ? twin.result().replans : -1);
+    if (!twin.step()) break;
+    // The earliest start s with the same replans (and quiet) at every step in [s, now].
+    const int r = history.back().second;
+    if (r < 0 || twin.result().replans != r || twin.controller().samplingActive()) continue;
+    std::size_t k = history.size() - 1;
+    while (k > 0 && history[k - 1].second == r) --k;
+    if (twin.now() - history[k].first >= window + 0.1) {
+      t_mark = history[k].first + 0.05;
+      before = r;
+    }
   }
-  ASSERT_GT(e.result().replans, 0);
-  // Without a change the plan stands; a changed goal set replans within the 1 Hz period.
-  const Seconds t0 = e.now();
-  while (e.now() < t0 + 0.5 && e.step()) {
+  ASSERT_TRUE(t_mark.has_value()) << "the twin never held a plan for " << window << " s";
+  Explorer e(w, p, opts, 3);
+  while (e.now() < *t_mark && e.step()) {
   }
-  const int before = e.result().replans;
+  ASSERT_EQ(e.result().replans, before);  // same seed, same run so far
   e.markGoalsChanged();
-  while (e.now() < t0 + 2.0 && e.step()) {
+  while (e.now() < *t_mark + window && e.step()) {
   }
-  EXPECT_GT(e.result().replans, before);
+  // The twin, unmarked, held its plan through this window; the marked run replanned.
+  EXPECT_GT(e.result().replans, before) << "marked at " << *t_mark << " s";
 }
 
 TEST(Explorer, ReachingACostGoalEnforcesItsGait) {
@@ -117,12 +196,23 @@ TEST(Explorer, UnreachableUserGoalIsDroppedAndReported) {
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
   // A goal in the image corner: no valid robot position (the footprint leaves the images).
   e.addUserGoal({CellIndex(0, 0)});
+  EXPECT_EQ(e.userGoalCount(), 1u);
   while (e.result().dropped_sites == 0 && e.now() < 120.0 && e.step()) {
   }
-  EXPECT_GT(e.result().dropped_sites, 0);
-  ASSERT_FALSE(e.result().drop_reasons.empty());
+  EXPECT_EQ(e.result().dropped_sites, 1);
+  ASSERT_EQ(e.result().drop_reasons.size(), 1u);
   EXPECT_NE(e.result().drop_reasons.front().find("unreachable"), std::string::npos)
       << e.result().drop_reasons.front();
+  // The dropped site is the user goal: it is given up (no longer held) ...
+  EXPECT_EQ(e.userGoalCount(), 0u);
+  // ... and the same run without it has dropped nothing by then.
+  const Seconds t_drop = e.now();
+  Explorer control(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  while (control.now() < t_drop && control.step()) {
+  }
+  EXPECT_GE(control.now(), t_drop);
+  EXPECT_EQ(control.result().dropped_sites, 0);
+  EXPECT_TRUE(control.result().drop_reasons.empty());
 }
 
 /// 6 m × 6 m of flat ground with a 1 m wall across it but for a 1 m gap: a robot starting at
@@ -223,6 +313,40 @@ TEST(Explorer, GoalCommitmentKeepsThePursuedGoalWhenTheGoalSetChanges) {
   };
   EXPECT_EQ(run(1), "A");
   EXPECT_EQ(run(0), "B");
+}
+
+TEST(Explorer, GreedyOrdersGoalsMyopicallyWhereTheGtspLooksAhead) {
+  // Flat 6 m × 6 m, a 10 m ring: the map is complete after the first look and no cost was
+  // measured yet, so at the first plan the user's goals are the only goals. The robot stands at
+  // x = 2.05 facing +y (the same turn to either side); goals on its line at x = 1.05, 2.85,
+  // 3.65, 4.45, 5.25. Nearest first (greedy): 2.85 (0.8 m), then east, then back west: 0.8 +
+  // 2.4 + 4.2 = 7.4 m. The open GTSP optimum goes west first: 1.0 + 4.2 = 5.2 m.
+  WorldSpec s = test::exampleSpec(SensorType::Ring);
+  s.robot.sensor.range = 10.0;
+  s.has_start = true;
+  s.start = Pose2{Position2(2.05, 3.05), 0.5 * M_PI};
+  const auto w = test::share(test::makeWorld(s, 60, 60, 0.1, [](const Position2&) { return 0.0; }));
+  const auto firstGoal = [&](ExplorationMethod method) {
+    Parameters p = test::worldParameters(*w);
+    // Terrain classes eroded away (100 steps on a 60-cell grid): no class cell is left to offer
+    // a cost-goal site.
+    p.set("erode_steps", 100);
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, method), 1);
+    const auto cell = [&](double x) { return e.grid().geometry().cellOf({x, 3.05}); };
+    for (double x : {1.05, 2.85, 3.65, 4.45, 5.25}) e.addUserGoal({cell(x)});
+    while (!e.currentGoal() && e.now() < 60.0 && e.step()) {
+    }
+    EXPECT_EQ(e.result().replans, 1);
+    EXPECT_TRUE(e.spatialGoalCells().empty());
+    EXPECT_EQ(e.costGoalCount(), 0u);
+    EXPECT_FALSE(e.currentGoalGait().has_value());
+    if (!e.currentGoal()) return std::string("none");
+    for (double x : {1.05, 2.85, 3.65, 4.45, 5.25})
+      if ((*e.currentGoal() == cell(x)).all()) return formatNumber(x);
+    return std::string("another goal");
+  };
+  EXPECT_EQ(firstGoal(ExplorationMethod::Greedy), "2.85");
+  EXPECT_EQ(firstGoal(ExplorationMethod::Proposed), "1.05");
 }
 
 TEST(Explorer, EveryPlanCostsTheCellsMappedSinceTheLastLearningRound) {
@@ -362,7 +486,12 @@ TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   const ExplorationResult r = e.run();
   EXPECT_FALSE(r.finished);
   EXPECT_NE(r.reason.find("no progress"), std::string::npos) << r.reason;
-  EXPECT_LT(r.exploration_time, 400.0);
+  // It ends when the timeout runs out after the start look-around (2π at the fast gait's
+  // 0.5 rad/s: 12.57 s; the robot makes no progress during it either), not long after.
+  const double look_around = 2.0 * M_PI / w->gaits().front().turn_rate;
+  EXPECT_NEAR(look_around, 4.0 * M_PI, 1e-12);
+  EXPECT_GE(r.exploration_time, 120.0);
+  EXPECT_LE(r.exploration_time, 120.0 + look_around + 1.0);
 }
 
 }  // namespace

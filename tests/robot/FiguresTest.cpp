@@ -120,6 +120,19 @@ std::vector<int> dotColumns(const cv::Mat& img, int y0, int y1) {
   return xs;
 }
 
+/// Centre columns of the dots among sorted `columns`: a dot is a run of columns with gaps of at
+/// most 3 (the 2 px red mean tick may cross a dot and split it).
+std::vector<double> dotCentres(const std::vector<int>& columns) {
+  std::vector<double> c;
+  for (std::size_t i = 0; i < columns.size();) {
+    std::size_t j = i;
+    while (j + 1 < columns.size() && columns[j + 1] <= columns[j] + 4) ++j;
+    c.push_back(0.5 * (columns[i] + columns[j]));
+    i = j + 1;
+  }
+  return c;
+}
+
 TEST(Figures, StripChartPlacesEachRunOnOneSharedAxis) {
   const figures::StripChartLayout L;
   const cv::Mat img = figures::stripChart(
@@ -133,13 +146,16 @@ TEST(Figures, StripChartPlacesEachRunOnOneSharedAxis) {
   ASSERT_FALSE(low.empty());
   ASSERT_FALSE(high.empty());
   EXPECT_TRUE(none.empty());  // "no data", no dots
-  // One axis for all rows: 100 s lies left of 110 s, which lies left of 200 s. The span
-  // 100–200 s padded by 5 % on each side fills the plot, so 110 s sits about a twelfth of the
-  // way from 100 s to 200 s.
-  const int x100 = low.front(), x200 = high.back();
+  // One axis for all rows: 100 s lies left of 110 s, which lies left of 200 s. The axis is
+  // linear (the 5 % padding shifts and scales it, which a ratio of differences cancels), so the
+  // 110 s dot's centre lies exactly a tenth of the way from the 100 s dot's to the 200 s dot's
+  // (up to a pixel of rounding in ~750 px: ±0.002). A log axis would put it at 0.14.
   EXPECT_LT(low.back(), high.front());
-  const double frac_110 = (low.back() - x100) / static_cast<double>(x200 - x100);
-  EXPECT_NEAR(frac_110, 0.1, 0.05);
+  const std::vector<double> lows = dotCentres(low), highs = dotCentres(high);
+  ASSERT_EQ(lows.size(), 2u);
+  ASSERT_EQ(highs.size(), 1u);
+  const double frac_110 = (lows[1] - lows[0]) / (highs[0] - lows[0]);
+  EXPECT_NEAR(frac_110, 0.1, 0.01);
 }
 
 TEST(Figures, StripChartKeepsAWideStdBarOffTheLabels) {

@@ -117,6 +117,52 @@ TEST(RgbdCamera, RangeFieldOfViewAndNearField) {
   for (const Position3& p : back.points) EXPECT_LT((p.head<2>() - pose.position).dot(fwd), 1e-9);
 }
 
+TEST(RgbdCamera, PixelRaysFollowThePinholeModelAndThePitch) {
+  // Closed forms, independent of pixelDirection(): pixel centres at u + ½, v + ½, focal lengths
+  // f_x = (W/2)/tan(hfov/2), f_y = (H/2)/tan(vfov/2) (RgbdCamera.hpp). Two rays through
+  // normalized image points (x₁, y) and (x₂, y) meet at cos θ = (1 + x₁x₂ + y²) / (|·||·|).
+  const auto w = wallWorld(false, false);
+  RgbdCamera cam(w, std::make_shared<const TerrainScene>(*w), 1);
+  const double W = 424, H = 240, deg = M_PI / 180;
+  const double fx = (W / 2) / std::tan(87.0 / 2 * deg), fy = (H / 2) / std::tan(58.0 / 2 * deg);
+  const auto angle = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::atan2(a.cross(b).norm(), a.dot(b));
+  };
+  const auto closedForm = [](double x1, double y1, double x2, double y2) {
+    const Eigen::Vector3d a(x1, y1, 1), b(x2, y2, 1);
+    return std::acos(a.dot(b) / (a.norm() * b.norm()));
+  };
+  const auto dir = [&](int u, int v) { return cam.pixelDirection(u, v).cast<double>(); };
+  // Horizontally across the image at row vc = H/2 (y = ½/f_y): from the first to the last
+  // pixel centre, x = ∓(W/2 − ½)/f_x, nearly the full 87°.
+  const int vc = 120, uc = 212;
+  const double xe = (W / 2 - 0.5) / fx, ye = (H / 2 - 0.5) / fy;
+  const double yc = 0.5 / fy, xc = 0.5 / fx;
+  EXPECT_NEAR(angle(dir(0, vc), dir(423, vc)), closedForm(-xe, yc, xe, yc), 1e-6);
+  EXPECT_NEAR(angle(dir(0, vc), dir(423, vc)), 87.0 * deg, 0.5 * deg);
+  // Vertically at column uc = W/2.
+  EXPECT_NEAR(angle(dir(uc, 0), dir(uc, 239)), closedForm(xc, -ye, xc, ye), 1e-6);
+  EXPECT_NEAR(angle(dir(uc, 0), dir(uc, 239)), 58.0 * deg, 0.5 * deg);
+  // A ray off the axis: pixel (0, 0) against the centre-right pixel (uc, vc).
+  EXPECT_NEAR(angle(dir(0, 0), dir(uc, vc)), closedForm(-xe, -ye, xc, yc), 1e-6);
+  // The optical axis is the mean of the four central pixels' rays (symmetric about it): level in
+  // y, pitched 25° down; image right is the robot's −y, image top looks up.
+  const Eigen::Vector3d axis =
+      (dir(211, 119) + dir(212, 119) + dir(211, 120) + dir(212, 120)).normalized();
+  EXPECT_NEAR(axis.x(), std::cos(25 * deg), 1e-6);
+  EXPECT_NEAR(axis.y(), 0.0, 1e-6);
+  EXPECT_NEAR(axis.z(), -std::sin(25 * deg), 1e-6);
+  EXPECT_LT(dir(423, vc).y(), 0.0);
+  EXPECT_GT(dir(0, vc).y(), 0.0);
+  EXPECT_GT(dir(uc, 0).z(), dir(uc, 239).z());
+  // The top row's ray (x_c, −y_e): in the pitched vertical plane at atan(y_e) above the axis,
+  // so sin(depression) = sin(25° − atan y_e) · √(1 + y_e²) / √(1 + x_c² + y_e²) (3.9° up).
+  EXPECT_NEAR(std::asin(-dir(uc, 0).z()),
+              std::asin(std::sin(25 * deg - std::atan(ye)) * std::sqrt(1 + ye * ye) /
+                        std::sqrt(1 + xc * xc + ye * ye)),
+              1e-6);
+}
+
 TEST(RgbdCamera, SameSeedSameCloudAndDepthNoiseFollowsTheModel) {
   const auto w = wallWorld(true, false);
   auto scene = std::make_shared<const TerrainScene>(*w);

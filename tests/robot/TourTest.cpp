@@ -49,7 +49,25 @@ TEST(Tour, NavigatorsReachTinysTourNoFasterThanTheSpeedBound) {
     ASSERT_TRUE(r->reached) << r->reason;
     EXPECT_EQ(r->segments.size(), tour.points.size() - 1);
     EXPECT_GE(r->total, r->path_length / (0.05 * (1 + 3 * 0.05)) - 1e-6);
+    double sum = 0.0;  // the segments partition the tour's time
+    for (Seconds t : r->segments) sum += t;
+    EXPECT_NEAR(sum, r->total, 1e-9);
   }
+  // Gait selection follows the baseline's flat-cost route (the same path to within a cell) but
+  // walks the model's gaits: the tall gait on the turf where segment 1 ends, where the baseline
+  // gets stuck in the fast gait, so it is never stuck and is faster.
+  EXPECT_NEAR(gaits.path_length, base.path_length, w->geometry().resolution);
+  EXPECT_EQ(gaits.stuck_events, 0);
+  EXPECT_LT(gaits.total, base.total);
+  int on_turf = 0, tall_on_turf = 0;
+  for (const auto& [q, gait] : gaits.trajectory) {
+    const CellIndex c = w->geometry().cellOf(q);
+    if (!w->geometry().contains(c) || w->terrainIds()(c.x(), c.y()) != 1) continue;
+    ++on_turf;
+    tall_on_turf += gait == 1;
+  }
+  EXPECT_GT(on_turf, 0) << "the route never crosses turf";
+  EXPECT_EQ(tall_on_turf, on_turf) << "the fast gait on turf";
   // Segment 1 ends on turf: the model switches to the tall gait where the turf begins, the
   // baseline only after a cost window stuck in the fast gait.
   EXPECT_LT(learned.total, base.total);

@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tools/RunTravex.hpp"
@@ -45,6 +47,64 @@ void expectStats(const json& s, std::size_t n, const std::string& what) {
   }
 }
 
+struct ReferenceMannWhitney {
+  double U = 0, p_less = 1, p_two_sided = 1;
+  bool exact = false;
+};
+
+/// The Mann–Whitney test as Statistics.hpp specifies it, written out independently: U = #{a > b}
+/// + ½ #{a = b}; without ties in the pooled sample the exact null distribution, here by
+/// enumerating every assignment of the pooled values to a (C(4,2) = 6 for 2 vs 2, each equally
+/// likely); with ties the normal approximation with tie and continuity corrections.
+ReferenceMannWhitney referenceMannWhitney(const std::vector<double>& a,
+                                          const std::vector<double>& b) {
+  const auto u = [](const std::vector<double>& x, const std::vector<double>& y) {
+    double s = 0;
+    for (double p : x)
+      for (double q : y) s += p > q ? 1.0 : p == q ? 0.5 : 0.0;
+    return s;
+  };
+  ReferenceMannWhitney r;
+  r.U = u(a, b);
+  std::vector<double> pooled(a);
+  pooled.insert(pooled.end(), b.begin(), b.end());
+  std::vector<double> sorted = pooled;
+  std::sort(sorted.begin(), sorted.end());
+  r.exact = std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+  const std::size_t n = pooled.size(), n1 = a.size();
+  if (r.exact) {
+    int total = 0, le = 0, ge = 0;
+    for (unsigned mask = 0; mask < (1u << n); ++mask) {
+      if (static_cast<std::size_t>(__builtin_popcount(mask)) != n1) continue;
+      std::vector<double> x, y;
+      for (std::size_t i = 0; i < n; ++i) (mask >> i & 1u ? x : y).push_back(pooled[i]);
+      const double ui = u(x, y);
+      ++total;
+      le += ui <= r.U;
+      ge += ui >= r.U;
+    }
+    r.p_less = static_cast<double>(le) / total;
+    r.p_two_sided = std::min(1.0, 2.0 * std::min(le, ge) / total);
+    return r;
+  }
+  const double m = static_cast<double>(n1 * b.size()), N = static_cast<double>(n);
+  double ties = 0;
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j < n && sorted[j] == sorted[i]) ++j;
+    const double t = static_cast<double>(j - i);
+    ties += t * t * t - t;
+    i = j;
+  }
+  const double var = m / 12.0 * (N + 1.0 - ties / (N * (N - 1.0)));
+  if (var <= 0) return r;
+  const double sd = std::sqrt(var);
+  const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  r.p_less = phi((r.U - m / 2 + 0.5) / sd);
+  r.p_two_sided = std::min(1.0, 2.0 * phi(-std::max(0.0, std::abs(r.U - m / 2) - 0.5) / sd));
+  return r;
+}
+
 }  // namespace
 
 TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
@@ -76,13 +136,33 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
   const double oracle = t["oracle"]["total_s"]["mean"].get<double>();
   EXPECT_LT(oracle, t["baseline"]["total_s"]["mean"].get<double>());
   EXPECT_LT(t["proposed/learned"]["total_s"]["mean"].get<double>(), 1.2 * oracle);
-  for (const char* k :
-       {"exploration_time_s proposed vs greedy", "tour1 total_s proposed/learned vs baseline"}) {
+  // Each test recomputed from the report's own values (reference below, not the code's).
+  const auto values = [](const json& stats) { return stats["values"].get<std::vector<double>>(); };
+  const std::vector<std::tuple<std::string, std::vector<double>, std::vector<double>>> tests = {
+      {"exploration_time_s proposed vs greedy", values(rep["exploration_time_s"]["proposed"]),
+       values(rep["exploration_time_s"]["greedy"])},
+      {"tour1 total_s proposed/learned vs baseline", values(t["proposed/learned"]["total_s"]),
+       values(t["baseline"]["total_s"])},
+      {"tour1 total_s greedy/learned vs baseline", values(t["greedy/learned"]["total_s"]),
+       values(t["baseline"]["total_s"])},
+      {"cost_models fast ratio_error proposed vs greedy",
+       values(rep["cost_models"]["proposed"]["fast"]["ratio_error"]),
+       values(rep["cost_models"]["greedy"]["fast"]["ratio_error"])},
+      {"cost_models tall ratio_error proposed vs greedy",
+       values(rep["cost_models"]["proposed"]["tall"]["ratio_error"]),
+       values(rep["cost_models"]["greedy"]["tall"]["ratio_error"])}};
+  EXPECT_EQ(rep["mann_whitney"].size(), tests.size());
+  for (const auto& [k, a, b] : tests) {
     ASSERT_TRUE(rep["mann_whitney"].contains(k)) << k;
     const json& mw = rep["mann_whitney"][k];
-    for (const char* f : {"U", "p_two_sided", "p_less"}) EXPECT_TRUE(mw[f].is_number()) << k;
-    EXPECT_GE(mw["p_two_sided"].get<double>(), 0.0);
-    EXPECT_LE(mw["p_two_sided"].get<double>(), 1.0);
+    ASSERT_EQ(a.size(), 2u) << k;
+    ASSERT_EQ(b.size(), 2u) << k;
+    EXPECT_EQ(mw["n"], json::array({2, 2})) << k;
+    const ReferenceMannWhitney ref = referenceMannWhitney(a, b);
+    EXPECT_EQ(mw["exact"].get<bool>(), ref.exact) << k;
+    EXPECT_DOUBLE_EQ(mw["U"].get<double>(), ref.U) << k;
+    EXPECT_NEAR(mw["p_less"].get<double>(), ref.p_less, 1e-12) << k;
+    EXPECT_NEAR(mw["p_two_sided"].get<double>(), ref.p_two_sided, 1e-12) << k;
   }
   // The cost models against the world's costs: each run's evaluation/summary.json aggregated.
   for (const char* m : {"proposed", "greedy"})

@@ -159,6 +159,8 @@ class Explorer {
   /// Adds a goal of the user's (an operator's point of interest): any one of `sites` is to be
   /// visited, like a spatial goal. Unreachable user goals are dropped with a reason.
   void addUserGoal(std::vector<CellIndex> sites);
+  /// User goals still held (added, not yet reached or dropped).
+  [[nodiscard]] std::size_t userGoalCount() const { return user_goals_.size(); }
 
   /// Forces the goal-set-changed flag (tests: a goal change must trigger a replan).
   void markGoalsChanged() { goals_changed_ = true; }
