@@ -37,7 +37,10 @@ TEST(Explorer, TinyExplorationEndsWithNoGoalsAndLearnsTurfIsCostly) {
   EXPECT_EQ(r.reason, "no goals left");
   EXPECT_TRUE(e.spatialGoalCells().empty());
   EXPECT_EQ(e.costGoalCount(), 0u);
-  EXPECT_GT(r.explored_area_m2, 0.5 * 2.0 * 1.5);
+  // The whole of tiny's 2.0 m × 1.5 m bounds is mapped (3.0 m², all 1200 cells, seeds 1 and 3
+  // measured); a margin of 5 %, and never more than the bounds hold.
+  EXPECT_GE(r.explored_area_m2, 0.95 * 2.0 * 1.5);
+  EXPECT_LE(r.explored_area_m2, 2.0 * 1.5 + 1e-9);
   // The learned fast-gait planning cost on turf (id 1) is at least 5× its cost on pavement (id 0).
   auto& models = e.models();
   const Layer fast = models.model(0).planningCost();

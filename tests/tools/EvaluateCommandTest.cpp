@@ -48,7 +48,9 @@ TEST(EvaluateCommand, AnExploredMapAgainstItsWorldAndModel) {
   EXPECT_EQ(s["resampling"], "nearest");
   EXPECT_DOUBLE_EQ(s["resolution"].get<double>(), 0.05);
   EXPECT_LT(s["elevation_error"]["rmse"].get<double>(), 0.02);
-  EXPECT_GT(s["coverage"].get<double>(), 0.5);
+  // The full exploration of tiny maps all of its bounds (coverage 1.0 measured, seeds 1 and 3).
+  EXPECT_GE(s["coverage"].get<double>(), 0.95);
+  EXPECT_LE(s["coverage"].get<double>(), 1.0);
   for (const char* png :
        {"elevation_error.png", "passability_disagreement.png", "unknown_cells.png"})
     EXPECT_TRUE(fs::exists(fs::path(ev) / png)) << png;
