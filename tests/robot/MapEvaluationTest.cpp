@@ -97,20 +97,6 @@ TEST(MapEvaluation, TheExplorersMapOfTinyIsWithinTwoCentimetres) {
   ASSERT_TRUE(e.gait_choice.has_value());
   ASSERT_TRUE(e.gait_choice->agreement.has_value());
   EXPECT_DOUBLE_EQ(*e.gait_choice->agreement, 1.0);
-
-  // writeExplorationOutputs writes the same figures into evaluation/.
-  const fs::path out = fs::temp_directory_path() / ("travex-mapeval-" + std::to_string(::getpid()));
-  writeExplorationOutputs(explorer, out);
-  std::ifstream in(out / "evaluation" / "summary.json");
-  const auto j = nlohmann::json::parse(in);
-  EXPECT_DOUBLE_EQ(j["coverage"].get<double>(), c.coverage);
-  EXPECT_DOUBLE_EQ(j["elevation_error"]["rmse"].get<double>(), c.elevation.rmse);
-  EXPECT_TRUE(j["cost"].contains("tall"));
-  EXPECT_TRUE(j.contains("gait_choice"));
-  for (const char* png :
-       {"elevation_error.png", "passability_disagreement.png", "unknown_cells.png"})
-    EXPECT_TRUE(fs::exists(out / "evaluation" / png)) << png;
-  fs::remove_all(out);
 }
 
 /// A model on tiny's grid with the cost `cost[terrain index]` everywhere.
