@@ -1,43 +1,18 @@
-// travex explore / tour / experiment on the tiny world: the cli.md contract end to end.
+// travex explore on the tiny world: the cli.md contract end to end, and the tours its model drives
+// (the tour command's own cases are in TourCommandTest.cpp).
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
-namespace fs = std::filesystem;
-using nlohmann::json;
+#include "tools/TinyCommand.hpp"
 
 namespace {
-
-const fs::path kTiny = fs::path(TRAVEX_SOURCE_DIR) / "datasets" / "worlds" / "tiny";
-
-/// Runs `travex ARGS`, stdout and stderr to files in `dir`; returns the exit code.
-int travex(const std::string& args, const fs::path& dir, std::string* err = nullptr) {
-  fs::create_directories(dir);
-  const std::string cmd = "'" + std::string(TRAVEX_EXE) + "' " + args + " > '" +
-                          (dir / "stdout.txt").string() + "' 2> '" + (dir / "stderr.txt").string() +
-                          "'";
-  const int status = std::system(cmd.c_str());
-  if (err) {
-    std::ifstream in(dir / "stderr.txt");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *err = ss.str();
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  return json::parse(in);
-}
 
 class ExploreCommand : public ::testing::Test {
  protected:
@@ -149,24 +124,6 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
                    dir_ / "l2", &err),
             2);
   EXPECT_NE(err.find("--method"), std::string::npos) << err;
-  EXPECT_EQ(travex("tour --world '" + kTiny.string() +
-                       "' --tour tour1 --navigator learned --out '" + (dir_ / "z").string() + "'",
-                   dir_ / "l3", &err),
-            2);
-  EXPECT_NE(err.find("--model"), std::string::npos) << err;
-  EXPECT_EQ(travex("tour --world '" + kTiny.string() +
-                       "' --tour tour1 --navigator oracle --model /no/such/model --out '" +
-                       (dir_ / "v").string() + "'",
-                   dir_ / "l5", &err),
-            2);
-  EXPECT_NE(err.find("--model"), std::string::npos) << err;
-  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-  EXPECT_EQ(travex("tour --world '" + kTiny.string() + "' --tour nope --out '" +
-                       (dir_ / "w").string() + "'",
-                   dir_ / "l4", &err),
-            2);
-  EXPECT_NE(err.find("--tour: world tiny: no tour named 'nope'"), std::string::npos) << err;
-  EXPECT_FALSE(fs::exists(dir_ / "w" / "summary.json"));
   // An unknown name in a --config file names the file.
   std::ofstream(dir_ / "bad.yaml") << "bogus: 1\n";
   EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --config '" +

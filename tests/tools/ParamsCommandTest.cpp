@@ -86,11 +86,9 @@ TEST(ParamsCommand, SharedFlagsAreCheckedAndAnExplicitOutRecordsTheParameters) {
   const auto sum = nlohmann::json::parse(in);
   EXPECT_DOUBLE_EQ(sum["parameters"]["cost_loss"].get<double>(), 12.0);
   EXPECT_EQ(sum["profile"], "small");
-  // bench took any --set and --profile and exited 0; it now checks them like every subcommand.
+  // An unknown profile is refused (bench's own flag checks are in BenchCommandTest.cpp).
   for (const std::vector<std::string>& bad :
-       {std::vector<std::string>{"bench", "--list", "--set", "bogus=1"},
-        std::vector<std::string>{"bench", "--list", "--profile", "nope"},
-        std::vector<std::string>{"params", "--profile", "nope"}}) {
+       {std::vector<std::string>{"params", "--profile", "nope"}}) {
     const RunResult b = runTravex(bad, tmp.path());
     EXPECT_EQ(b.code, 2) << bad[2] << ": " << b.err;
     EXPECT_NE(b.err.find(bad[2]), std::string::npos) << b.err;

@@ -1,0 +1,28 @@
+// travex bench: its shared flags are checked like every subcommand's.
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "tools/RunTravex.hpp"
+
+namespace {
+
+using travex::test::RunResult;
+using travex::test::runTravex;
+
+}  // namespace
+
+TEST(BenchCommand, SharedFlagsAreChecked) {
+  travex::test::TempDir tmp("travex-bench");
+  // bench took any --set and --profile and exited 0; it now checks them like every subcommand.
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"bench", "--list", "--set", "bogus=1"},
+        std::vector<std::string>{"bench", "--list", "--profile", "nope"}}) {
+    const RunResult b = runTravex(bad, tmp.path());
+    EXPECT_EQ(b.code, 2) << bad[2] << ": " << b.err;
+    EXPECT_NE(b.err.find(bad[2]), std::string::npos) << b.err;
+    EXPECT_EQ(travex::test::lineCount(b.err), 1u) << b.err;
+  }
+}
