@@ -230,6 +230,7 @@ struct BagReader::Impl {
   std::size_t frames_read = 0;
   std::size_t no_depth = 0;       ///< depth pixels without a return (zero)
   std::size_t outside_color = 0;  ///< depth points the paired colour frame does not see
+  RejectCounts invalid;           ///< NaN placeholders of organized frames, by reason
 
   struct CachedColor {
     std::size_t index;
@@ -508,7 +509,7 @@ struct BagReader::Impl {
         if (swap) raw = static_cast<std::uint16_t>((raw >> 8) | (raw << 8));
         if (raw == 0) {
           ++no_depth;
-          if (!organized) ++rejected->no_return;
+          ++(organized ? invalid.no_return : rejected->no_return);
           continue;
         }
         const Eigen::Vector3d p = rays[k] * (raw * unit);
@@ -526,7 +527,10 @@ struct BagReader::Impl {
         }
         if (cu < 0 || cv < 0 || cu >= kc.width || cv >= kc.height) {
           ++outside_color;
-          if (!organized) uncolored.points.push_back(p);
+          if (organized)
+            ++invalid.no_color;
+          else
+            uncolored.points.push_back(p);
           continue;
         }
         const std::uint8_t* c = color->image->data.data() +
@@ -706,6 +710,7 @@ const BagInfo& BagReader::info() const { return impl_->info; }
 std::size_t BagReader::framesRead() const { return impl_->frames_read; }
 std::size_t BagReader::pixelsWithoutDepth() const { return impl_->no_depth; }
 std::size_t BagReader::pixelsOutsideColor() const { return impl_->outside_color; }
+RejectCounts BagReader::invalidDelivered() const { return impl_->invalid; }
 
 std::unique_ptr<CloudSource> openBag(const std::filesystem::path& path) {
   return std::make_unique<BagReader>(path);

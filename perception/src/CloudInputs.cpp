@@ -74,6 +74,7 @@ CloudInputs::CloudInputs(std::vector<std::filesystem::path> paths, Options optio
     }
     records_ += source->recordsRead();
     reader_rejected_ += source->rejected();
+    reader_invalid_ += source->invalidDelivered();
   }
   progress.finish();
   if (all_box.isEmpty())

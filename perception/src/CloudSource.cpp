@@ -74,6 +74,7 @@ class ValidatedSource final : public CloudSource {
     return chunk;
   }
   RejectCounts rejected() const override { return inner_->rejected(); }
+  RejectCounts invalidDelivered() const override { return inner_->invalidDelivered(); }
   std::size_t recordsRead() const override { return inner_->recordsRead(); }
   std::optional<std::size_t> recordsTotal() const override { return inner_->recordsTotal(); }
 

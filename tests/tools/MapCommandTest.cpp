@@ -19,6 +19,7 @@
 
 #include "tools/RunTravex.hpp"
 #include "travex/mapping/GridIO.hpp"
+#include "travex/perception/BagReader.hpp"
 #include "travex/perception/CloudSource.hpp"
 
 namespace travex {
@@ -239,8 +240,8 @@ TEST(MapCommand, BoundsAndRangeCropAndCountEveryRecord) {
   const auto& rej = s["points_rejected"];
   EXPECT_GT(rej["range"].get<std::size_t>(), 10000u);
   EXPECT_EQ(s["points_used"].get<std::size_t>() + rej["nan"].get<std::size_t>() +
-                rej["no_return"].get<std::size_t>() + rej["range"].get<std::size_t>() +
-                rej["outlier"].get<std::size_t>(),
+                rej["no_return"].get<std::size_t>() + rej["no_color"].get<std::size_t>() +
+                rej["range"].get<std::size_t>() + rej["outlier"].get<std::size_t>(),
             s["points_in"].get<std::size_t>());
   // The grid lies inside the bounds: at most 20 × 20 cells of 5 cm (plus the edge cell).
   const YAML::Node y = YAML::LoadFile((out / "grid" / "grid.yaml").string());
@@ -410,6 +411,37 @@ TEST(MapCommand, AGeoreferencedLasMapsWithRaysFromAboveAndSaysSo) {
   // --max-range measures from the recorded origin (zero, 640 km away): nothing is in range.
   expectRefused({las, "--cell-size", "0.5", "--max-range", "50"}, "no point survives the range",
                 tmp.path());
+}
+
+TEST(MapCommand, ARealSenseBagsInvalidPixelsAreCountedByTheirReason) {
+  // An organized D435 frame keeps its pixels without depth and those the colour camera does not
+  // see as NaN; the summary counted them all under `nan`, which reads like a corrupt file.
+  const std::string bag =
+      std::string(TRAVEX_SHARED_DATA) + "/realsense_bag/single_depth_color_640x480.bag";
+  if (!fs::exists(bag)) GTEST_SKIP() << "test data missing: " << bag;
+  perception::BagReader reader(bag);
+  std::size_t delivered = 0, finite = 0;
+  while (auto chunk = reader.next(1u << 20)) {
+    delivered += chunk->size();
+    for (const auto& p : chunk->points) finite += p.allFinite();
+  }
+  ASSERT_GT(reader.pixelsWithoutDepth(), 0u);
+  ASSERT_GT(reader.pixelsOutsideColor(), 0u);
+  ASSERT_EQ(finite + reader.pixelsWithoutDepth() + reader.pixelsOutsideColor(), delivered);
+
+  TempDir tmp("travex-map-bag");
+  const fs::path out = tmp.path() / "map";
+  const RunResult r = travexMap({bag, "--pose", kPose, "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
+  const auto& rej = s["points_rejected"];
+  EXPECT_EQ(rej["no_return"].get<std::size_t>(), reader.pixelsWithoutDepth());
+  EXPECT_EQ(rej["no_color"].get<std::size_t>(), reader.pixelsOutsideColor());
+  EXPECT_EQ(rej["nan"].get<std::size_t>(), 0u);
+  std::size_t rejected = 0;
+  for (const auto& [reason, n] : rej.items()) rejected += n.get<std::size_t>();
+  EXPECT_EQ(s["points_in"].get<std::size_t>(), delivered);
+  EXPECT_EQ(s["points_used"].get<std::size_t>() + rejected, delivered);
 }
 
 }  // namespace

@@ -172,6 +172,15 @@ class MapCommand : public Command {
     const fs::path out = opts_.outDir();
     perception::RejectCounts rejected = inputs.readerRejected();
     rejected += filtered;
+    // An organized depth frame's NaN pixels reach the filters, which count them under `nan`;
+    // the reader knows why each is invalid (no depth, outside the colour view): report that.
+    const perception::RejectCounts& placeholders = inputs.readerInvalid();
+    const std::size_t moved = placeholders.no_return + placeholders.no_color;
+    if (moved <= rejected.nan) {
+      rejected.nan -= moved;
+      rejected.no_return += placeholders.no_return;
+      rejected.no_color += placeholders.no_color;
+    }
     mapper.octree()->write(out / "octomap.ot");
     mapping::saveGrid(mapper.grid(), out / "grid", local_origin, "map");
     // PNGs of at least ~512 px on their long side, one cell up to 8×8 px.
@@ -203,6 +212,7 @@ class MapCommand : public Command {
     j["points_used"] = used;
     j["points_rejected"] = {{"nan", rejected.nan},
                             {"no_return", rejected.no_return},
+                            {"no_color", rejected.no_color},
                             {"range", rejected.range},
                             {"outlier", rejected.outlier}};
     j["local_origin"] = {local_origin.x(), local_origin.y(), 0.0};

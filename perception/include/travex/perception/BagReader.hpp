@@ -63,8 +63,8 @@ struct BagInfo {
 /// the depth-to-colour extrinsics (nearest pixel) of the colour frame nearest in time (header
 /// stamps) within Options::max_color_offset. A frame is delivered organized (width × height, in
 /// whole rows), so consumers see a depth camera: pixels without depth (zero) and, when the frame
-/// is coloured, points the colour camera does not see are NaN (the map's filter counts them
-/// under `nan`; pixelsWithoutDepth() and pixelsOutsideColor() tell them apart). With
+/// is coloured, points the colour camera does not see are NaN (the filters count them under
+/// `nan`; invalidDelivered() gives their reasons, which `travex map` reports). With
 /// keep_uncolored and a colour frame, the frame is unorganized instead: coloured points, then the
 /// points outside the colour view in colourless chunks, zero-depth pixels dropped and counted in
 /// rejected().no_return. Without a colour stream, or no colour frame close enough in time, the
@@ -102,6 +102,9 @@ class BagReader final : public CloudSource {
   [[nodiscard]] std::size_t pixelsWithoutDepth() const;
   /// RealSense: points read so far outside the view of their colour frame.
   [[nodiscard]] std::size_t pixelsOutsideColor() const;
+  /// The NaN pixels of organized frames: no_return (no depth) and no_color (outside the colour
+  /// view), as CloudSource::invalidDelivered() says.
+  [[nodiscard]] RejectCounts invalidDelivered() const override;
 
   struct Impl;
 

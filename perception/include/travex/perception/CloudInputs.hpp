@@ -67,6 +67,9 @@ class CloudInputs {
   [[nodiscard]] std::size_t records() const { return records_; }
   /// Records the readers dropped themselves (PTX no-return cells, E57 invalid states).
   [[nodiscard]] const RejectCounts& readerRejected() const { return reader_rejected_; }
+  /// The readers' NaN placeholders by reason (CloudSource::invalidDelivered()), counted under
+  /// `nan` by the filters.
+  [[nodiscard]] const RejectCounts& readerInvalid() const { return reader_invalid_; }
   /// Scans over all inputs.
   [[nodiscard]] std::size_t scans() const { return scans_; }
 
@@ -87,6 +90,7 @@ class CloudInputs {
   Eigen::AlignedBox3d bounds_, origin_bounds_;
   std::size_t records_ = 0, scans_ = 0;
   RejectCounts reader_rejected_;
+  RejectCounts reader_invalid_;
   std::vector<bool> organized_;                   ///< per input
   bool stamped_ = false;                          ///< some chunk carries a non-zero stamp
   std::vector<std::vector<ColoredCloud>> cache_;  ///< per input, when within the budget

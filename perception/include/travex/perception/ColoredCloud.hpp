@@ -46,14 +46,16 @@ struct ColoredCloud {
 /// Counts of records dropped on the way from a file to the map, one reason per record
 /// (summary.json's points_rejected).
 struct RejectCounts {
-  [[nodiscard]] std::size_t total() const { return nan + no_return + range + outlier; }
+  [[nodiscard]] std::size_t total() const { return nan + no_return + no_color + range + outlier; }
   std::size_t nan = 0;        ///< NaN/Inf coordinates (and E57 invalid states)
-  std::size_t no_return = 0;  ///< PTX "0 0 0" cells
+  std::size_t no_return = 0;  ///< PTX "0 0 0" cells, depth pixels without depth
+  std::size_t no_color = 0;   ///< depth pixels the paired colour camera does not see
   std::size_t range = 0;      ///< outside the range, box or field-of-view crop
   std::size_t outlier = 0;    ///< statistical outlier removal
   RejectCounts& operator+=(const RejectCounts& o) {
     nan += o.nan;
     no_return += o.no_return;
+    no_color += o.no_color;
     range += o.range;
     outlier += o.outlier;
     return *this;
