@@ -42,24 +42,28 @@ TEST(NoiseModel, D435VarianceStraightDownAtTwoAndAHalfMetres) {
 }
 
 // Looking horizontally, the map height is a lateral direction: σ_p² = σ_lat², whatever σ_z.
-// Tilted by θ about the camera x axis the two mix: σ_lat² sin²θ ... as Σ_k R_zk² σ_k².
+// Tilted by θ about the camera x axis the two mix. Derivation for this geometry: `level` maps
+// optical x → map −y, optical y → map −z, optical z → map x, so its map-z row is (0, −1, 0);
+// times R_x(θ) = [1 0 0; 0 c −s; 0 s c] that row becomes (0, −cos θ, sin θ). Hence
+// σ_p² = σ_lat²·cos²θ + σ_z²·sin²θ (method-notes §1, Σ_S = diag(σ_lat², σ_lat², σ_z²)), with the
+// point at depth d = 2 m: σ_lat = 0.01576·2, σ_z = 0.000611 + 0.003587·(2 − 0.3515)².
 TEST(NoiseModel, HeightVarianceMixesAxesByTheRotationsZRow) {
   const DepthNoiseModel m;
   Eigen::Affine3d level = Eigen::Affine3d::Identity();
   level.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // optical → x forward, z up
   ColoredCloud c;
   c.points.emplace_back(2.0, 0.0, 0.0);  // 2 m ahead on the axis
-  EXPECT_NEAR(heightVariances(c, level, m)[0], std::pow(m.lateralSigma(2.0), 2), 1e-9);  // float
-  const double theta = 0.4;
-  const Eigen::Affine3d tilted = level * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitX());
-  const Eigen::Vector3d p_sensor(0.0, 0.0, 2.0);
-  c.points[0] = tilted * p_sensor;
-  const double s_lat = m.lateralSigma(2.0), s_z = m.axialSigma(2.0);
-  const Eigen::Matrix3d R = tilted.linear();
-  const double expected = R(2, 0) * R(2, 0) * s_lat * s_lat + R(2, 1) * R(2, 1) * s_lat * s_lat +
-                          R(2, 2) * R(2, 2) * s_z * s_z;
-  EXPECT_NEAR(heightVariances(c, tilted, m)[0], expected, 1e-9);
-  EXPECT_NEAR(R(2, 2) * R(2, 2), std::sin(theta) * std::sin(theta), 1e-12);
+  const double s_lat = 0.01576 * 2.0;
+  const double s_z = 0.000611 + 0.003587 * (2.0 - 0.3515) * (2.0 - 0.3515);
+  EXPECT_NEAR(heightVariances(c, level, m)[0], s_lat * s_lat, 1e-9);  // float
+  for (const double theta : {0.4, 1.0, M_PI / 2}) {  // π/2: axis vertical, σ_z² only
+    SCOPED_TRACE(theta);
+    const Eigen::Affine3d tilted = level * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitX());
+    c.points[0] = tilted * Eigen::Vector3d(0.0, 0.0, 2.0);  // on the optical axis, d = 2 m
+    const double cs = std::cos(theta), sn = std::sin(theta);
+    const double expected = s_lat * s_lat * cs * cs + s_z * s_z * sn * sn;
+    EXPECT_NEAR(heightVariances(c, tilted, m)[0], expected, 1e-9);
+  }
 }
 
 TEST(NoiseModel, ConstantModelIgnoresGeometryAndNaNGetsNaN) {
