@@ -367,6 +367,52 @@ TEST(BagReader, DistortionModelsProjectAndDeprojectConsistently) {
   EXPECT_NEAR(px->x(), k.fx * xd + k.cx, 1e-9);
   EXPECT_NEAR(px->y(), k.fy * yd + k.cy, 1e-9);
   EXPECT_FALSE(k.project(Eigen::Vector3d(0, 0, -1)));
+  // plumb_bob is ROS's name for the same model: the same closed form.
+  const auto pb = camera(640, 480, 600.0, "plumb_bob", {0.1, 0.01, 0.002, 0.003, 0.0});
+  EXPECT_NEAR(pb.project(Eigen::Vector3d(x, y, 1.0))->x(), pb.fx * xd + pb.cx, 1e-9);
+  EXPECT_NEAR(pb.project(Eigen::Vector3d(x, y, 1.0))->y(), pb.fy * yd + pb.cy, 1e-9);
+  {
+    // Modified Brown–Conrady (librealsense: "tangential distortion is applied to radially
+    // distorted points"; r² stays that of the undistorted point): x' = x·f, y' = y·f, then
+    // x_d = x' + 2·p1·x'y' + p2·(r² + 2x'²), y_d = y' + 2·p2·x'y' + p1·(r² + 2y'²). The
+    // coefficients include k3 = c[4] so that a dropped r⁶ term shows too.
+    const auto km =
+        camera(640, 480, 600.0, "Modified Brown Conrady", {0.1, 0.01, 0.02, 0.03, 0.02});
+    const double fm = 1 + 0.1 * r2 + 0.01 * r2 * r2 + 0.02 * r2 * r2 * r2;
+    const double xr = x * fm, yr = y * fm;
+    const double xm = xr + 2 * 0.02 * xr * yr + 0.03 * (r2 + 2 * xr * xr);
+    const double ym = yr + 2 * 0.03 * xr * yr + 0.02 * (r2 + 2 * yr * yr);
+    const auto pm = km.project(Eigen::Vector3d(2 * x, 2 * y, 2.0));  // same ray, z = 2
+    ASSERT_TRUE(pm);
+    EXPECT_NEAR(pm->x(), km.fx * xm + km.cx, 1e-9);
+    EXPECT_NEAR(pm->y(), km.fy * ym + km.cy, 1e-9);
+    // It differs from plain Brown–Conrady with the same coefficients by ≫ the tolerance [px].
+    EXPECT_GT(km.fx * std::abs(xm - (x * fm + 2 * 0.02 * x * y + 0.03 * (r2 + 2 * x * x))), 1e-3);
+  }
+  {
+    // Inverse Brown–Conrady ("undistorts image instead of distorting it"): the coefficients map
+    // the pixel's normalised coordinates (x_n, y_n) to undistorted ones in closed form, so
+    // deprojection is x_u = x_n·f + 2·p1·x_n·y_n + p2·(r² + 2x_n²), and likewise y_u, with r² and
+    // f of (x_n, y_n); the point is (x_u·z, y_u·z, z).
+    const auto ki =
+        camera(640, 480, 600.0, "Inverse Brown Conrady", {0.1, 0.01, 0.002, 0.003, 0.02});
+    const double u = 470.0, v = 180.0,
+                 z = 1.5;  // x_n = 0.25, y_n = −0.1 (fx = 600, c = (320, 240))
+    const double xn = (u - ki.cx) / ki.fx, yn = (v - ki.cy) / ki.fy;
+    const double rn2 = xn * xn + yn * yn;
+    const double fi = 1 + 0.1 * rn2 + 0.01 * rn2 * rn2 + 0.02 * rn2 * rn2 * rn2;
+    const double xu = xn * fi + 2 * 0.002 * xn * yn + 0.003 * (rn2 + 2 * xn * xn);
+    const double yu = yn * fi + 2 * 0.003 * xn * yn + 0.002 * (rn2 + 2 * yn * yn);
+    const Eigen::Vector3d pi = ki.deproject(u, v, z);
+    EXPECT_NEAR(pi.x(), xu * z, 1e-9);
+    EXPECT_NEAR(pi.y(), yu * z, 1e-9);
+    EXPECT_DOUBLE_EQ(pi.z(), z);
+    // … and projection is its inverse: that undistorted point lands back on (u, v).
+    const auto back = ki.project(Eigen::Vector3d(xu, yu, 1.0));
+    ASSERT_TRUE(back);
+    EXPECT_NEAR(back->x(), u, 1e-6);
+    EXPECT_NEAR(back->y(), v, 1e-6);
+  }
   const auto fisheye = camera(64, 48, 50.0, "Kannala Brandt4", {0.1, 0, 0, 0, 0});
   EXPECT_THROW((void)fisheye.project(Eigen::Vector3d(0, 0, 1)), InvalidInput);
 }
