@@ -123,14 +123,6 @@ TEST(CloudInputs, RereadingGivesWhatTheCacheGives) {
 
 TEST(CloudInputs, EveryInputIsCheckedBeforeAnyIsRead) {
   test::TempDir dir;
-  const std::string milk = sharedData("/pcl_rgbd/milk_cartoon_all_small_clorox.pcd");
-  const std::filesystem::path missing = dir.file("nope.pcd");
-  try {
-    CloudInputs in({milk, missing.string()}, CloudInputs::Options{});
-    FAIL() << "accepted a missing input";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
-  }
   EXPECT_THROW(CloudInputs({}, CloudInputs::Options{}), InvalidInput);
   // Range crop that leaves nothing.
   test::writeFile(dir.file("far.pcd"),
@@ -138,6 +130,17 @@ TEST(CloudInputs, EveryInputIsCheckedBeforeAnyIsRead) {
   CloudInputs::Options o;
   o.filter.max_range = 5.0;
   EXPECT_THROW(CloudInputs({dir.file("far.pcd")}, o), InvalidInput);
+  // A good first input followed by a missing one: the missing one is named, before the first
+  // is read. The good one is the real milk-carton frame, so this part needs the data.
+  const std::string milk = sharedData("/pcl_rgbd/milk_cartoon_all_small_clorox.pcd");
+  TRAVEX_REQUIRE_FILE(milk);
+  const std::filesystem::path missing = dir.file("nope.pcd");
+  try {
+    CloudInputs in({milk, missing.string()}, CloudInputs::Options{});
+    FAIL() << "accepted a missing input";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -277,8 +277,6 @@ TEST(CloudSource, DispatchIsByCaseInsensitiveExtensionAndExtensible) {
 
 TEST(CloudSource, BadFilesAreOneLineInvalidInput) {
   TempDir dir;
-  const std::string milk = sharedData("/pcl_rgbd/milk_cartoon_all_small_clorox.pcd");
-  const std::string colored = sharedData("/pcl_rgbd/colored_cloud.pcd");
   const std::string ply_head =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nend_header\n";
@@ -327,14 +325,6 @@ TEST(CloudSource, BadFilesAreOneLineInvalidInput) {
                                     "empty.pcd",         "empty.ply",       "empty.ptx",
                                     "absurd.pcd",        "absurd.ply",      "absurd.ptx",
                                     "bad-viewpoint.pcd", "missing.pcd",     "missing.ptx"};
-  if (std::filesystem::exists(milk)) {
-    writeFile(dir.file("milk-trunc.pcd"), test::slurp(milk).substr(0, 100000));
-    names.push_back("milk-trunc.pcd");
-  }
-  if (std::filesystem::exists(colored)) {
-    writeFile(dir.file("colored-trunc.pcd"), test::slurp(colored).substr(0, 20000));
-    names.push_back("colored-trunc.pcd");
-  }
   for (const auto& name : names) {
     SCOPED_TRACE(name);
     expectInvalid(dir.file(name));
@@ -344,6 +334,22 @@ TEST(CloudSource, BadFilesAreOneLineInvalidInput) {
   EXPECT_NE(expectInvalid(dir.file("absurd.ptx")).find("beyond"), std::string::npos);
   EXPECT_NE(expectInvalid(dir.file("missing.pcd")).find("no such file"), std::string::npos);
   expectInvalid(dir.path());  // a folder
+}
+
+// Real files cut short (the milk-carton frame is binary, colored_cloud.pcd ASCII) are invalid
+// input too. Its own test, so that missing data is a visible skip rather than dropped cases.
+TEST(CloudSource, TruncatedRealFilesAreOneLineInvalidInput) {
+  TempDir dir;
+  const std::string milk = sharedData("/pcl_rgbd/milk_cartoon_all_small_clorox.pcd");
+  const std::string colored = sharedData("/pcl_rgbd/colored_cloud.pcd");
+  TRAVEX_REQUIRE_FILE(milk);
+  TRAVEX_REQUIRE_FILE(colored);
+  writeFile(dir.file("milk-trunc.pcd"), test::slurp(milk).substr(0, 100000));
+  writeFile(dir.file("colored-trunc.pcd"), test::slurp(colored).substr(0, 20000));
+  for (const char* name : {"milk-trunc.pcd", "colored-trunc.pcd"}) {
+    SCOPED_TRACE(name);
+    expectInvalid(dir.file(name));
+  }
 }
 
 }  // namespace

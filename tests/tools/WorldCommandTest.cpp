@@ -44,17 +44,32 @@ default: 2
 
 json readJson(const fs::path& p) { return json::parse(test::slurp(p)); }
 
-/// Runs validate_world.py when Python 3 with PyYAML is there; returns its exit code, or -1.
+/// Why validate_world.py cannot run here (empty when it can): the script or PyYAML is missing.
+std::string validatorMissing() {
+  if (!fs::exists(kValidator)) return "validate_world.py missing: " + kValidator.string();
+  if (std::system("python3 -c 'import yaml' >/dev/null 2>&1") != 0)
+    return "python3 with PyYAML missing (needed by " + kValidator.string() + ")";
+  return "";
+}
+
+/// Runs validate_world.py on `world`; returns its exit code, or -2 when it did not exit.
 int validate(const fs::path& world) {
-  if (!fs::exists(kValidator)) return -1;
-  if (std::system("python3 -c 'import yaml' >/dev/null 2>&1") != 0) return -1;
   const std::string cmd =
       "python3 '" + kValidator.string() + "' '" + world.string() + "' >/dev/null 2>&1";
   const int s = std::system(cmd.c_str());
   return WIFEXITED(s) ? WEXITSTATUS(s) : -2;
 }
 
-/// Builds, validates, explores and evaluates a world from `args`; returns the world summary.
+/// Expects validate_world.py to accept `world`; when it cannot run, marks the test skipped with
+/// the reason (call it last: the test's other checks have run by then and still fail it).
+void expectValidWorld(const fs::path& world) {
+  const std::string missing = validatorMissing();
+  if (!missing.empty())
+    GTEST_SKIP() << missing << " — the world's validation was not checked (other checks ran)";
+  EXPECT_EQ(validate(world), 0) << "validate_world.py rejects " << world;
+}
+
+/// Builds, explores and evaluates a world from `args` into tmp/world; returns its summary.
 json buildAndExplore(const test::TempDir& tmp, const std::vector<std::string>& from) {
   const fs::path rules = tmp.path() / "rules.yaml";
   test::writeFile(rules, std::string(kGaitsRobot) + kTerrains);
@@ -74,10 +89,7 @@ json buildAndExplore(const test::TempDir& tmp, const std::vector<std::string>& f
   std::size_t total = 0;
   for (const auto& t : s["terrains"]) total += t["cells"].get<std::size_t>();
   EXPECT_EQ(total, s["size"][0].get<std::size_t>() * s["size"][1].get<std::size_t>());
-  const int v = validate(world);
-  if (v >= 0) {
-    EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
-  }
+  // validate_world.py runs at the end of each test (expectValidWorld).
 
   // It loads and is explored like any other world; explore evaluates its map against it.
   const fs::path ex = tmp.path() / "explore";
@@ -102,6 +114,7 @@ TEST(WorldCommand, AWorldFromARealRgbdFrameLoadsAndIsExplored) {
   // The dark rule and the default both find cells in this scene.
   EXPECT_GT(s["terrains"][0]["cells"].get<int>(), 0);
   EXPECT_GT(s["terrains"][2]["cells"].get<int>(), 0);
+  expectValidWorld(tmp.path() / "world");
 }
 
 TEST(WorldCommand, AWorldFromAnE57ScanLoadsAndIsExplored) {
@@ -111,6 +124,7 @@ TEST(WorldCommand, AWorldFromAnE57ScanLoadsAndIsExplored) {
   ASSERT_FALSE(s.is_null());
   // The 1 m cube seen from above: 21 x 21 cells of 0.05 m.
   EXPECT_EQ(s["size"], json({21, 21}));
+  expectValidWorld(tmp.path() / "world");
 }
 
 TEST(WorldCommand, TheShippedRulesFileBuildsAWorldThatIsExplored) {
@@ -135,12 +149,9 @@ TEST(WorldCommand, TheShippedRulesFileBuildsAWorldThatIsExplored) {
   EXPECT_GE(turf, 0);
   EXPECT_LT(turf, s["cells_measured"].get<int>() / 10) << "the table is not turf";
   EXPECT_GT(ground, 0);
-  const int v = validate(world);
-  if (v >= 0) {
-    EXPECT_EQ(v, 0) << "validate_world.py rejects " << world;
-  }
   r = runTravex({"explore", "--world", world.string(), "--out", (tmp.path() / "ex").string()});
   EXPECT_EQ(r.code, 0) << r.err;
+  expectValidWorld(world);
 }
 
 TEST(WorldCommand, BadRulesAndInputsAreExitTwoWithOneLine) {
