@@ -84,8 +84,46 @@ TEST(Render, GridRenderingsAndFiles) {
   writePng(renderInformationGain(grid, gain), dir / "gain.png");
   writeLayerPng(grid.elevation(), dir / "e.png", Colormap::Turbo);
   writeRgbPng(grid.colorR(), grid.colorG(), grid.colorB(), dir / "rgb.png");
-  EXPECT_TRUE(fs::exists(dir / "gain.png"));
-  EXPECT_TRUE(fs::exists(dir / "rgb.png"));
+  // Read back, pixel by pixel at the corners of each range. Expected colours are the published
+  // colormap tables' end entries (matplotlib's viridis: (0.267004, 0.004874, 0.329415) → RGB
+  // (68, 1, 84) and (0.993248, 0.906157, 0.143936) → (253, 231, 37); Google's Turbo: RGB
+  // (48, 18, 59) and (122, 4, 3)), as BGR. Cell (ix, iy) is pixel (row 3 − iy, col ix).
+  const cv::Vec3b viridis_lo(84, 1, 68), viridis_hi(37, 231, 253);
+  const cv::Vec3b turbo_lo(59, 18, 48), turbo_hi(3, 4, 122);
+  {
+    // Gain over [0, 5]: the 5 is viridis' top, zeros its bottom, the unknown row the checkerboard.
+    const cv::Mat gi = cv::imread((dir / "gain.png").string());
+    ASSERT_EQ(gi.rows, 4);
+    ASSERT_EQ(gi.cols, 6);
+    EXPECT_EQ(gi.at<cv::Vec3b>(2, 1), viridis_hi);
+    EXPECT_EQ(gi.at<cv::Vec3b>(3, 0), viridis_lo);
+    EXPECT_EQ(gi.at<cv::Vec3b>(1, 5), viridis_lo);
+    for (int ix = 0; ix < 6; ++ix) EXPECT_TRUE(isUnknownColour(gi.at<cv::Vec3b>(0, ix))) << ix;
+  }
+  {
+    // Elevation over its known range [0, 1]: ix = 5 is at 1 m (Turbo's top), the rest at 0.
+    const cv::Mat ei = cv::imread((dir / "e.png").string());
+    ASSERT_EQ(ei.rows, 4);
+    ASSERT_EQ(ei.cols, 6);
+    for (int row = 1; row < 4; ++row) {
+      EXPECT_EQ(ei.at<cv::Vec3b>(row, 0), turbo_lo) << row;
+      EXPECT_EQ(ei.at<cv::Vec3b>(row, 4), turbo_lo) << row;
+      EXPECT_EQ(ei.at<cv::Vec3b>(row, 5), turbo_hi) << row;
+    }
+    EXPECT_TRUE(isUnknownColour(ei.at<cv::Vec3b>(0, 5)));
+  }
+  {
+    // The cells' own colours: white for ix < 3, red (170, 60, 50) for ix ≥ 3.
+    const cv::Mat ri = cv::imread((dir / "rgb.png").string());
+    ASSERT_EQ(ri.rows, 4);
+    ASSERT_EQ(ri.cols, 6);
+    for (int row = 1; row < 4; ++row)
+      for (int ix = 0; ix < 6; ++ix)
+        EXPECT_EQ(ri.at<cv::Vec3b>(row, ix),
+                  ix < 3 ? cv::Vec3b(255, 255, 255) : cv::Vec3b(50, 60, 170))
+            << row << "," << ix;
+    for (int ix = 0; ix < 6; ++ix) EXPECT_TRUE(isUnknownColour(ri.at<cv::Vec3b>(0, ix))) << ix;
+  }
   EXPECT_THROW(writePng(color, dir / "no_such_dir_file.unknownext"), travex::Error);
   fs::remove_all(dir);
 }

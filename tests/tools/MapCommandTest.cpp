@@ -79,8 +79,29 @@ TEST(MapCommand, MapsARealFrameIntoAZUpGridAndAReadableOctree) {
   EXPECT_NEAR(s["area_known_m2"].get<double>(), s["cells_known"].get<double>() * 0.0025, 1e-9);
   EXPECT_NEAR(s["elevation_min"].get<double>(), zmin, 0.05);
   EXPECT_NEAR(s["elevation_max"].get<double>(), zmax, 0.05);
-  EXPECT_GE(s["passable_fraction"].get<double>(), 0.0);
-  EXPECT_LE(s["passable_fraction"].get<double>(), 1.0);
+  // cells_known, passable_fraction and the elevation range, counted here from the written
+  // grid/grid.tif: known = finite elevation, passable = passability 1 (cli.md).
+  const mapping::LoadedGrid grid = mapping::loadGrid(out / "grid");
+  const Layer& g_elev = grid.layer("elevation");
+  const Layer& g_pass = grid.layer("passability");
+  std::size_t g_known = 0, g_passable = 0;
+  double g_zmin = INFINITY, g_zmax = -INFINITY;
+  for (Eigen::Index i = 0; i < g_elev.size(); ++i) {
+    const float e = g_elev.data()[i];
+    if (!std::isfinite(e)) continue;
+    ++g_known;
+    g_passable += g_pass.data()[i] == 1.0f;
+    g_zmin = std::min<double>(g_zmin, e);
+    g_zmax = std::max<double>(g_zmax, e);
+  }
+  ASSERT_GT(g_known, 0u);
+  EXPECT_EQ(s["cells_known"].get<std::size_t>(), g_known);
+  EXPECT_GT(g_passable, 0u);       // the floor …
+  EXPECT_LT(g_passable, g_known);  // … and the objects on it
+  EXPECT_DOUBLE_EQ(s["passable_fraction"].get<double>(),
+                   static_cast<double>(g_passable) / static_cast<double>(g_known));
+  EXPECT_DOUBLE_EQ(s["elevation_min"].get<double>(), g_zmin);
+  EXPECT_DOUBLE_EQ(s["elevation_max"].get<double>(), g_zmax);
 
   // grid/: a GeoTIFF and its YAML side file as cli.md lists them.
   ASSERT_TRUE(fs::exists(out / "grid" / "grid.tif"));
