@@ -411,29 +411,67 @@ TEST(ElevationGrid, UnobservableMarks) {
   EXPECT_EQ(grid.unobservable().sum(), 1.0f);
 }
 
+/// Expects two layers to be the same size and equal cell by cell, NaN matching NaN.
+void expectSameLayer(const char* name, const Layer& a, const Layer& b) {
+  SCOPED_TRACE(name);
+  ASSERT_EQ(a.rows(), b.rows());
+  ASSERT_EQ(a.cols(), b.cols());
+  std::size_t finite = 0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    const float x = a.data()[i], y = b.data()[i];
+    if (std::isnan(x)) {
+      ASSERT_TRUE(std::isnan(y)) << "cell " << i << ": " << y;
+    } else {
+      ASSERT_EQ(x, y) << "cell " << i;
+      ++finite;
+    }
+  }
+  EXPECT_GT(finite, 0u);  // something was compared
+}
+
+// fromLayers(layers()) rebuilds the grid exactly: the layers are float in memory and float32 in
+// grid.tif, so no precision is lost anywhere and every layer must match bit for bit.
 TEST(ElevationGrid, LayersRoundTrip) {
   const auto g = geometry();
   ElevationGrid grid(g, {});
-  const Rgb8 white{255, 255, 255};
   auto cloud = sampleSurface(
-      g, [](double x, double y) { return x * y; }, 1, 0.0, &white);
+      g, [](double x, double y) { return x * y; }, 1, 0.0);
   cloud.points.resize(cloud.size() / 2);
-  cloud.colors.resize(cloud.points.size());
+  // Colours that vary across the grid, so that a swapped or dropped channel shows.
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    cloud.colors.push_back(Rgb8{static_cast<std::uint8_t>(7 * i % 256),
+                                static_cast<std::uint8_t>(255 - 3 * i % 256),
+                                static_cast<std::uint8_t>(40 + i % 100)});
   grid.addCloud(cloud, std::vector<float>(cloud.size(), 1e-4f));
   grid.markUnobservable(CellIndex(1, 29));
   grid.updatePassability(0.25);
   grid.updateDescriptors(0.1);
   const auto copy = ElevationGrid::fromLayers(g, {}, grid.layers());
   EXPECT_EQ(copy.knownCount(), grid.knownCount());
-  EXPECT_TRUE(copy.elevation().isNaN().cast<int>().isApprox(grid.elevation().isNaN().cast<int>()));
+  expectSameLayer("elevation", copy.elevation(), grid.elevation());
+  expectSameLayer("elevation_variance", copy.elevationVariance(), grid.elevationVariance());
+  expectSameLayer("color_r", copy.colorR(), grid.colorR());
+  expectSameLayer("color_g", copy.colorG(), grid.colorG());
+  expectSameLayer("color_b", copy.colorB(), grid.colorB());
+  expectSameLayer("observations", copy.observations(), grid.observations());
+  expectSameLayer("roughness", copy.roughness(), grid.roughness());
+  expectSameLayer("passability", copy.passability(), grid.passability());
+  for (int k = 0; k < travex::mapping::kDescriptorBins; ++k)
+    expectSameLayer(("descriptor_" + std::to_string(k)).c_str(), copy.descriptor(k),
+                    grid.descriptor(k));
+  expectSameLayer("color_count", copy.colorCountLayer(), grid.colorCountLayer());
   for (int iy = 0; iy < g.height; ++iy)
-    for (int ix = 0; ix < g.width; ++ix) {
-      EXPECT_EQ(copy.hasColor(ix, iy), grid.hasColor(ix, iy));
-      if (grid.isKnown(ix, iy)) {
-        EXPECT_EQ(copy.elevation()(ix, iy), grid.elevation()(ix, iy));
-      }
-    }
+    for (int ix = 0; ix < g.width; ++ix) EXPECT_EQ(copy.hasColor(ix, iy), grid.hasColor(ix, iy));
+  // The colours are the ones put in: cell (ix, iy) of the first half got point iy·w + ix.
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const int ix = static_cast<int>(i % static_cast<std::size_t>(g.width));
+    const int iy = static_cast<int>(i / static_cast<std::size_t>(g.width));
+    ASSERT_EQ(copy.colorR()(ix, iy), cloud.colors[i].r) << ix << "," << iy;
+    ASSERT_EQ(copy.colorG()(ix, iy), cloud.colors[i].g) << ix << "," << iy;
+    ASSERT_EQ(copy.colorB()(ix, iy), cloud.colors[i].b) << ix << "," << iy;
+  }
   EXPECT_EQ(copy.unobservable()(1, 29), 1.0f);
+  EXPECT_EQ(copy.unobservable().sum(), 1.0f);
   auto bad = grid.layers();
   bad.roughness = Layer::Zero(3, 3);
   EXPECT_THROW(ElevationGrid::fromLayers(g, {}, bad), travex::InvalidInput);
