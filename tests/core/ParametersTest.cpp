@@ -9,16 +9,66 @@ using travex::InvalidConfig;
 using travex::Parameters;
 using travex::Profile;
 
+// Every row of the paper's Table 3 (paper.md), values typed from the paper's two columns
+// ("Real/Small Sim." and "Large Sim."); cli.md's parameter table lists the same 30 rows with the
+// same values. Two notes on where they differ in words only:
+//  - c_loss is "10.00/15.00*" in the Real/Small column with the footnote "Different value used in
+//    small simulation/real deployment"; cli.md reads it as small 10, real 15 (the footnote's order;
+//    the column header's "Real/Small" order would give the opposite). Typed as cli.md states it.
+//  - the paper's c_loss unit is "-", cli.md's "1/m"; σ_sense, σ_s and σ_ε carry the paper's values
+//    under the names cli.md gives (sense_variance, gp_output_variance, gp_noise).
+namespace {
+struct Table3Row {
+  const char* name;  // cli.md's name
+  double small;      // paper: Real/Small Sim.
+  double real;       // the same, except c_loss
+  double large;      // paper: Large Sim.
+};
+constexpr Table3Row kTable3[] = {
+    {"cell_size", 0.05, 0.05, 0.10},           // d_ν [m]
+    {"sensor_range", 2.5, 2.5, 10.0},          // r_sensor [m]
+    {"cluster_radius", 0.50, 0.50, 2.00},      // c_radius [m]
+    {"cluster_min_cells", 10, 10, 10},         // c_min_cells
+    {"robot_radius", 0.25, 0.25, 0.40},        // r_robot [m]
+    {"obstacle_roughness", 0.25, 0.25, 0.25},  // ρ_obstacle [m]
+    {"hist_radius", 0.25, 0.25, 0.30},         // r_hist [m]
+    {"cost_window", 5.0, 5.0, 1.0},            // Δt [s]
+    {"v_max", 0.05, 0.05, 0.25},               // v_max [m/s]
+    {"cost_loss", 10.0, 15.0, 7.5},            // c_loss (10.00/15.00*, 7.5)
+    {"cost_high", 20, 20, 20},                 // c_high
+    {"cost_max", 20, 20, 20},                  // c_max
+    {"sense_variance", 0.10, 0.10, 0.10},      // σ_sense
+    {"initial_variance", 1.0, 1.0, 1.0},       // σ_0²
+    {"gp_output_variance", 1.0, 1.0, 1.0},     // σ_s
+    {"gp_noise", 0.5, 0.5, 0.5},               // σ_ε
+    {"gp_length_scale", 0.4, 0.4, 0.4},        // l
+    {"min_learning_set", 25, 25, 25},          // n_L^min
+    {"erode_steps", 2, 2, 2},                  // n_erode^steps
+    {"min_class_size", 10, 10, 10},            // m_T
+    {"lattice_size", 0.44, 0.44, 0.44},        // d_S [m]
+    {"dilate_steps", 3, 3, 3},                 // n_dilate^steps
+    {"dilate_size", 2, 2, 2},                  // n_dilate^size
+    {"igng_eps_winner", 1e-3, 1e-3, 1e-3},     // ε_1^IGNG
+    {"igng_eps_neighbor", 1e-5, 1e-5, 1e-5},   // ε_nb^IGNG
+    {"igng_age_mature", 100, 100, 100},        // a_mature^IGNG (1.00e2)
+    {"igng_age_max", 50, 50, 50},              // a_max^IGNG
+    {"igng_batch", 5000, 5000, 5000},          // n^IGNG (5.00e3)
+    {"sample_duration", 30, 30, 12},           // Δt_sample [s]
+    {"fallback_duration", 30, 30, 3},          // Δt_fallback [s]
+};
+}  // namespace
+
 TEST(Parameters, ProfilesCarryTable3Columns) {
+  static_assert(sizeof(kTable3) / sizeof(kTable3[0]) == 30, "Table 3 has 30 rows");
   const Parameters small(Profile::Small), large(Profile::Large), real(Profile::Real);
-  EXPECT_DOUBLE_EQ(small.get("cell_size"), 0.05);
-  EXPECT_DOUBLE_EQ(large.get("cell_size"), 0.10);
-  EXPECT_DOUBLE_EQ(small.get("cost_loss"), 10.0);
-  EXPECT_DOUBLE_EQ(real.get("cost_loss"), 15.0);
-  EXPECT_DOUBLE_EQ(large.get("cost_loss"), 7.5);
-  EXPECT_DOUBLE_EQ(large.get("sample_duration"), 12.0);
+  for (const Table3Row& row : kTable3) {
+    SCOPED_TRACE(row.name);
+    EXPECT_DOUBLE_EQ(small.get(row.name), row.small);
+    EXPECT_DOUBLE_EQ(real.get(row.name), row.real);
+    EXPECT_DOUBLE_EQ(large.get(row.name), row.large);
+  }
   EXPECT_EQ(small.getInt("igng_batch"), 5000);
-  EXPECT_DOUBLE_EQ(small.get("gp_noise"), 0.5);
+  EXPECT_EQ(large.getInt("cluster_min_cells"), 10);
 }
 
 TEST(Parameters, UnknownNameAndOutOfRangeAreErrorsNamingTheParameter) {
