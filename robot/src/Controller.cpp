@@ -142,7 +142,6 @@ Meters Controller::startForwardSampling(GaitId gait, const Bounds& bounds,
   // with the most room. Without this a site facing the bounds
   // measures nothing, and the goal is picked again and again.
   std::vector<Position2> path = ray(p.yaw);
-  double turn = 0.0;
   if (static_cast<double>(path.size()) * kSpacing < want) {
     constexpr int kHeadings = 16;
     bool room = false;
@@ -153,7 +152,6 @@ Meters Controller::startForwardSampling(GaitId gait, const Bounds& bounds,
         std::vector<Position2> q = ray(p.yaw + a);
         if (q.size() > path.size()) {
           path = std::move(q);
-          turn = a;
         }
         if (static_cast<double>(path.size()) * kSpacing >= want) {
           room = true;
@@ -167,13 +165,14 @@ Meters Controller::startForwardSampling(GaitId gait, const Bounds& bounds,
   sampling_ = true;
   // The sampling time Δt_sample counts from the first step the robot walks: a turn in place
   // before it is not part of it, and a heading change the robot walks straight into (≤ 45° on
-  // the hexapod) costs nothing. Until walking is seen, the deadline is the longest the turn can
-  // take (update() then moves it to the walk's start + d); before this rule it always added the
-  // turn, and a sampling motion after a 22.5° or 45° change walked 0.8–1.6 s longer than d.
+  // the hexapod) costs nothing. Until walking is seen, the deadline allows the longest turn in
+  // place there can be (π, e.g. when the pose estimate and the true heading differ; update()
+  // then sets it to the walk's start + d); before this rule it always added the planned turn,
+  // and a sampling motion after a 22.5° or 45° change walked 0.8–1.6 s longer than d.
   sampling_duration_ = d;
   sampling_start_ = robot_.now();
   sampling_walking_ = false;
-  sampling_until_ = robot_.now() + d + (spec.turn_rate > 0 ? std::abs(turn) / spec.turn_rate : 0);
+  sampling_until_ = robot_.now() + d + (spec.turn_rate > 0 ? M_PI / spec.turn_rate : 0.0);
   robot_.command(path, gait);
   if (path.empty()) endSampling();
   return static_cast<double>(path.size()) * kSpacing;
@@ -204,7 +203,7 @@ void Controller::update() {
   if (sampling_ && !sampling_walking_ && s.stamp > sampling_start_ && s.walk_time > 0.0) {
     // The step's turn comes before its walk, so the walk began walk_time before its end.
     sampling_walking_ = true;
-    sampling_until_ = std::min(sampling_until_, s.stamp - s.walk_time + sampling_duration_);
+    sampling_until_ = s.stamp - s.walk_time + sampling_duration_;
   }
   const Seconds now = robot_.now();
   if (sampling_ && (now + 1e-9 >= sampling_until_ || robot_.remainingPathPoints() == 0 ||

@@ -89,7 +89,6 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
         {"points_rejected",
          {{"nan", 0},
           {"no_return", 0},
-          {"no_color", 0},
           {"range", r.points_sensed - r.points_in_grid},
           {"outlier", 0}}},
         {"resolution", g.resolution},

@@ -670,8 +670,10 @@ bool Explorer::step() {
                     [](const CellIndex& a, const CellIndex& b) { return (a == b).all(); }))
       goals_changed_ = true;
   }
-  // Cost learning runs at its rate during a look-around too (Table 4: only "when not already
-  // running"); spatial identification waits for the turn's full view, and planning for the turn.
+  // Cost learning runs at its rate during the look-around at a reached spatial goal too (Table 4:
+  // only "when not already running"); spatial identification waits for the turn's full view, and
+  // planning for the turn. Not during the first look-around: learning needs the first
+  // identification's site mask (spatial_ready_).
   if (spatial_ready_ && learning_tick_.due(t)) {
     updateCostModels();
     for (std::size_t g = 0; g < models_.size(); ++g) {

@@ -1,7 +1,6 @@
 #include "travex/robot/MapEvaluation.hpp"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -141,7 +140,14 @@ std::optional<GaitChoiceAgreement> compareGaitChoice(const NavigationModel& mode
   const auto& gaits = world.gaits();
   const auto& terrains = world.terrains();
   if (gaits.size() < 2) return std::nullopt;  // one gait: Eq. 13 has nothing to choose
-  assert(cost.size() == gaits.size());
+  if (cost.size() != gaits.size())
+    throw InvalidInput("compareGaitChoice: " + std::to_string(cost.size()) +
+                       " cost agreements for " + std::to_string(gaits.size()) + " gaits");
+  for (const auto& a : cost)
+    if (a.terrains.size() != terrains.size())
+      throw InvalidInput("compareGaitChoice: gait '" + a.gait + "' has " +
+                         std::to_string(a.terrains.size()) + " terrains, the world " +
+                         std::to_string(terrains.size()));
 
   // Per terrain, the model cells where every gait has a finite cost: where Eq. 13 compares them.
   std::vector<const Layer*> layers;
@@ -164,7 +170,6 @@ std::optional<GaitChoiceAgreement> compareGaitChoice(const NavigationModel& mode
     double m_min = std::numeric_limits<double>::infinity(), t_min = m_min;
     bool modelled = true;
     for (const auto& a : cost) {
-      assert(a.terrains.size() == terrains.size());
       const TerrainCostAgreement& tc = a.terrains[t];
       if (!std::isfinite(tc.model_median)) modelled = false;
       m_min = std::min(m_min, tc.model_median);

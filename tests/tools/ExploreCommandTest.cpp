@@ -84,6 +84,16 @@ TEST_F(ExploreCommand, SameSeedGivesIdenticalSummariesAndTheModelDrivesTours) {
   EXPECT_NE(err.find("note: --model was learned on world 'elsewhere', not on 'tiny'"),
             std::string::npos)
       << err;
+  // Refused on another world (its map does not hold the tour): one line, naming the model's
+  // world, and no separate note.
+  const fs::path small = kTiny.parent_path() / "courtyard-small";
+  ASSERT_EQ(
+      travex("tour --world '" + small.string() + "' --tour tour1 --navigator learned --model '" +
+                 model + "' --out '" + (dir_ / "foreign").string() + "'",
+             dir_ / "foreign-log", &err),
+      2);
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("(the model was learned on world 'tiny')"), std::string::npos) << err;
   ASSERT_EQ(
       travex("tour --world '" + kTiny.string() + "' --tour tour1 --navigator baseline --out '" +
                  (dir_ / "baseline").string() + "'",

@@ -261,8 +261,8 @@ TEST(MapCommand, BoundsAndRangeCropAndCountEveryRecord) {
   const auto& rej = s["points_rejected"];
   EXPECT_GT(rej["range"].get<std::size_t>(), 10000u);
   EXPECT_EQ(s["points_used"].get<std::size_t>() + rej["nan"].get<std::size_t>() +
-                rej["no_return"].get<std::size_t>() + rej["no_color"].get<std::size_t>() +
-                rej["range"].get<std::size_t>() + rej["outlier"].get<std::size_t>(),
+                rej["no_return"].get<std::size_t>() + rej["range"].get<std::size_t>() +
+                rej["outlier"].get<std::size_t>(),
             s["points_in"].get<std::size_t>());
   // The grid lies inside the bounds: at most 20 × 20 cells of 5 cm (plus the edge cell).
   const YAML::Node y = YAML::LoadFile((out / "grid" / "grid.yaml").string());
@@ -456,11 +456,16 @@ TEST(MapCommand, ARealSenseBagsInvalidPixelsAreCountedByTheirReason) {
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json s = nlohmann::json::parse(slurp(out / "summary.json"));
   const auto& rej = s["points_rejected"];
+  // cli.md's four reasons, each record under one: outside the colour view is a field-of-view
+  // crop (`range`; no other crop here), and the added key gives that part.
+  EXPECT_EQ(rej.size(), 4u) << rej;
   EXPECT_EQ(rej["no_return"].get<std::size_t>(), reader.pixelsWithoutDepth());
-  EXPECT_EQ(rej["no_color"].get<std::size_t>(), reader.pixelsOutsideColor());
+  EXPECT_EQ(rej["range"].get<std::size_t>(), reader.pixelsOutsideColor());
+  EXPECT_EQ(s["points_outside_color_view"].get<std::size_t>(), reader.pixelsOutsideColor());
   EXPECT_EQ(rej["nan"].get<std::size_t>(), 0u);
   std::size_t rejected = 0;
-  for (const auto& [reason, n] : rej.items()) rejected += n.get<std::size_t>();
+  for (const char* reason : {"nan", "no_return", "range", "outlier"})
+    rejected += rej[reason].get<std::size_t>();
   EXPECT_EQ(s["points_in"].get<std::size_t>(), delivered);
   EXPECT_EQ(s["points_used"].get<std::size_t>() + rejected, delivered);
 }

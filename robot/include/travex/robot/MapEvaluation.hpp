@@ -93,7 +93,7 @@ struct MapEvaluation {
 /// @param cost compareCosts(model, world, model_source) of the same model and world
 /// @param model_source names the model in messages (e.g. its navigation.yaml)
 /// @return nullopt when the world has fewer than two gaits (there is no choice to check).
-/// @throws InvalidInput as compareCosts.
+/// @throws InvalidInput as compareCosts, or when `cost` is not compareCosts' result for `world`.
 [[nodiscard]] std::optional<GaitChoiceAgreement> compareGaitChoice(
     const NavigationModel& model, const World& world, const std::vector<CostAgreement>& cost,
     const std::string& model_source);
