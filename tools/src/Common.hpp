@@ -5,12 +5,14 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "travex/core/Error.hpp"
 #include "travex/core/Parameters.hpp"
 
 namespace travex::tools {
@@ -51,6 +53,30 @@ void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Para
 
 /// Writes a JSON value to a file atomically (pretty-printed).
 void writeJsonFile(const std::filesystem::path& file, const nlohmann::json& j);
+
+/// Runs `use` (a tour or an evaluation with a model) and returns its result. A model learned on
+/// another world (`model_world` set and not `world`) is allowed, a transfer experiment, but
+/// said: on success a note on stderr after the work, so that a refusal stays one line, which
+/// then names the model's world. Models written before navigation.yaml's `world` key have none.
+template <class Use>
+auto withModelWorld(const std::string& command, const std::string& model_world,
+                    const std::string& world, Use&& use) {
+  const bool foreign = !model_world.empty() && model_world != world;
+  const auto run = [&] {
+    try {
+      return use();
+    } catch (const InvalidInput& e) {
+      if (!foreign) throw;
+      throw InvalidInput(std::string(e.what()) + " (the model was learned on world '" +
+                         model_world + "')");
+    }
+  };
+  auto result = run();
+  if (foreign)
+    std::cerr << "travex " << command << ": note: --model was learned on world '" << model_world
+              << "', not on '" << world << "'\n";
+  return result;
+}
 
 /// Parses "a,b,c" of exactly n numbers for flag `flag`. @throws InvalidConfig.
 std::vector<double> parseNumberList(const std::string& text, std::size_t n,

@@ -91,19 +91,10 @@ class EvaluateCommand : public Command {
       const std::string model_source =
           model_ ? (fs::path(*model_) / "navigation.yaml").string() : std::string();
       if (model_) model = robot::NavigationModel::load(*model_);
-      // As in `travex tour`: the note after success, the model's world inside a refusal.
-      const bool foreign = model && !model->world.empty() && model->world != world->name();
-      try {
-        evaluation = robot::evaluateAgainstWorld(map, *world, params.get("obstacle_roughness"),
-                                                 model ? &*model : nullptr, model_source);
-      } catch (const InvalidInput& e) {
-        if (!foreign) throw;
-        throw InvalidInput(std::string(e.what()) + " (the model was learned on world '" +
-                           model->world + "')");
-      }
-      if (foreign)
-        std::cerr << "travex evaluate: note: --model was learned on world '" << model->world
-                  << "', not on '" << world->name() << "'\n";
+      evaluation = withModelWorld("evaluate", model ? model->world : "", world->name(), [&] {
+        return robot::evaluateAgainstWorld(map, *world, params.get("obstacle_roughness"),
+                                           model ? &*model : nullptr, model_source);
+      });
       head["against"] = "world";
       head["world"] = world_;
       if (model_) head["model"] = *model_;

@@ -48,27 +48,16 @@ class TourCommand : public Command {
       throw InvalidConfig("--model: the oracle navigator plans on the world's true costs");
     std::optional<robot::NavigationModel> model;
     if (!model_.empty()) model = robot::NavigationModel::load(model_);
-    // A model from another world is allowed (a transfer experiment), but said: its extent may
-    // overlap this world's by chance (models before this key record no world). The note comes
-    // after the tour, so that a refusal stays one line (naming the model's world).
-    const bool foreign = model && !model->world.empty() && model->world != world->name();
     const bool model_free = nav == robot::Navigator::Baseline || nav == robot::Navigator::Oracle;
     if (!model_free && !model)
       throw InvalidConfig(std::string("--navigator ") + robot::navigatorName(nav) +
                           " needs --model");
     const fs::path out = opts_.outDir();
-    const robot::TourResult r = [&] {
-      try {
-        return robot::driveTour(world, tour, nav, model ? &*model : nullptr, params, opts_.seed);
-      } catch (const InvalidInput& e) {
-        if (!foreign) throw;
-        throw InvalidInput(std::string(e.what()) + " (the model was learned on world '" +
-                           model->world + "')");
-      }
-    }();
-    if (foreign)
-      std::cerr << "travex tour: note: --model was learned on world '" << model->world
-                << "', not on '" << world->name() << "'\n";
+    // A model from another world: its extent may overlap this world's by chance.
+    const robot::TourResult r =
+        withModelWorld("tour", model ? model->world : "", world->name(), [&] {
+          return robot::driveTour(world, tour, nav, model ? &*model : nullptr, params, opts_.seed);
+        });
 
     // The tour's path over the world's colour.
     writeFigure(*world, tour, nav, r, out / "tour_path.png");
