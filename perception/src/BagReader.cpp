@@ -230,7 +230,7 @@ struct BagReader::Impl {
   std::size_t frames_read = 0;
   std::size_t no_depth = 0;       ///< depth pixels without a return (zero)
   std::size_t outside_color = 0;  ///< depth points the paired colour frame does not see
-  RejectCounts invalid;           ///< NaN placeholders of organized frames, by reason
+  RejectCounts invalid;           ///< invalid pixels an organized frame keeps as NaN, by reason
 
   struct CachedColor {
     std::size_t index;

@@ -176,14 +176,14 @@ class MapCommand : public Command {
     // the reader knows why each is invalid. cli.md's four reasons stay the whole count: no depth
     // is `no_return`, and outside the colour camera's view is a field-of-view crop, `range`
     // (points_outside_color_view, an added key, gives that part).
-    const perception::RejectCounts& placeholders = inputs.readerInvalid();
-    const std::size_t moved = placeholders.no_return + placeholders.no_color;
+    const perception::RejectCounts& kept_nan = inputs.readerInvalid();
+    const std::size_t moved = kept_nan.no_return + kept_nan.no_color;
     if (moved > rejected.nan)  // both passes read the same frames: a bug, not bad input
-      throw Error("map: " + std::to_string(moved) + " NaN placeholders reported but only " +
+      throw Error("map: " + std::to_string(moved) + " invalid pixels delivered as NaN but only " +
                   std::to_string(rejected.nan) + " NaN records filtered");
     rejected.nan -= moved;
-    rejected.no_return += placeholders.no_return;
-    rejected.range += placeholders.no_color;
+    rejected.no_return += kept_nan.no_return;
+    rejected.range += kept_nan.no_color;
     mapper.octree()->write(out / "octomap.ot");
     mapping::saveGrid(mapper.grid(), out / "grid", local_origin, "map");
     // PNGs of at least ~512 px on their long side, one cell up to 8×8 px.
@@ -227,7 +227,7 @@ class MapCommand : public Command {
     j["octree_nodes"] = mapper.octree()->nodeCount();
     // Additions to cli.md's keys.
     j["points_inserted"] = inserted;
-    j["points_outside_color_view"] = placeholders.no_color;  // of points_rejected.range
+    j["points_outside_color_view"] = kept_nan.no_color;  // of points_rejected.range
     j["scans"] = inputs.scans();
     j["noise_model"] = model_used;
     j["sensor_origin"] = origin_source;

@@ -67,8 +67,8 @@ class CloudInputs {
   [[nodiscard]] std::size_t records() const { return records_; }
   /// Records the readers dropped themselves (PTX no-return cells, E57 invalid states).
   [[nodiscard]] const RejectCounts& readerRejected() const { return reader_rejected_; }
-  /// The readers' NaN placeholders by reason (CloudSource::invalidDelivered()), counted under
-  /// `nan` by the filters.
+  /// The readers' records delivered as NaN, by reason (CloudSource::invalidDelivered()), counted
+  /// under `nan` by the filters.
   [[nodiscard]] const RejectCounts& readerInvalid() const { return reader_invalid_; }
   /// Scans over all inputs.
   [[nodiscard]] std::size_t scans() const { return scans_; }

@@ -42,7 +42,7 @@ class CloudSource {
   [[nodiscard]] virtual std::optional<ColoredCloud> next(std::size_t max_points) = 0;
   /// Records the reader dropped itself, by reason (no_return for PTX "0 0 0").
   [[nodiscard]] virtual RejectCounts rejected() const { return rejected_; }
-  /// Records delivered as NaN placeholders so that an organized frame keeps its layout, by the
+  /// Records delivered as NaN so that an organized frame keeps its pixel layout, by the
   /// reason they are invalid (a depth pixel without depth: no_return; outside the colour view:
   /// no_color). The first filter counts them under `nan` again; `travex map` moves them back to
   /// their reason. Empty for every reader but the RealSense one.
