@@ -24,7 +24,7 @@ NavigationModel navigationModel(Explorer& explorer) {
   NavigationModel m;
   m.geometry = explorer.grid().geometry();
   m.passability = explorer.grid().passability();
-  m.world = explorer.world().name();
+  m.world = explorer.site().name;
   auto& models = explorer.models();
   for (std::size_t g = 0; g < models.size(); ++g) {
     m.gaits.push_back(models.gaitNames()[g]);
@@ -77,29 +77,28 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
     // The inputs are the simulated sensor's frames: `travex map`'s keys, counted the same way
     // (a point outside the map's grid is rejected under "range", as --bounds rejects it).
     const ExplorationResult& r = explorer.result();
-    const SensorSpec& sensor = explorer.world().sensor();
-    nlohmann::json j{
-        {"inputs",
-         {"simulated " +
-          std::string(sensor.type == SensorType::Pinhole ? "pinhole camera" : "ring sensor") +
-          ", world " + explorer.world().name()}},
-        {"frames", r.frames},
-        {"points_in", r.points_sensed},
-        {"points_used", r.points_in_grid},
-        {"points_rejected",
-         {{"nan", 0},
-          {"no_return", 0},
-          {"range", r.points_sensed - r.points_in_grid},
-          {"outlier", 0}}},
-        {"resolution", g.resolution},
-        {"local_origin", {0.0, 0.0, 0.0}},
-        {"cells_known", known},
-        {"area_known_m2", static_cast<double>(known) * g.resolution * g.resolution},
-        {"elevation_min", known ? zmin : 0.f},
-        {"elevation_max", known ? zmax : 0.f},
-        {"passable_fraction", known ? static_cast<double>(passable) / known : 0.0},
-        {"octree_nodes", explorer.octree().nodeCount()},
-        {"parameters", explorer.parameters().toJson()}};
+    const SensorSpec& sensor = explorer.site().sensor;
+    nlohmann::json j{{"inputs",
+                      {std::string(explorer.hasWorld() ? "simulated " : "robot's ") +
+                       (sensor.type == SensorType::Pinhole ? "pinhole camera" : "ring sensor") +
+                       (explorer.hasWorld() ? ", world " : ", site ") + explorer.site().name}},
+                     {"frames", r.frames},
+                     {"points_in", r.points_sensed},
+                     {"points_used", r.points_in_grid},
+                     {"points_rejected",
+                      {{"nan", 0},
+                       {"no_return", 0},
+                       {"range", r.points_sensed - r.points_in_grid},
+                       {"outlier", 0}}},
+                     {"resolution", g.resolution},
+                     {"local_origin", {0.0, 0.0, 0.0}},
+                     {"cells_known", known},
+                     {"area_known_m2", static_cast<double>(known) * g.resolution * g.resolution},
+                     {"elevation_min", known ? zmin : 0.f},
+                     {"elevation_max", known ? zmax : 0.f},
+                     {"passable_fraction", known ? static_cast<double>(passable) / known : 0.0},
+                     {"octree_nodes", explorer.octree().nodeCount()},
+                     {"parameters", explorer.parameters().toJson()}};
     writeTextAtomically(map_dir / "summary.json", j.dump(2) + "\n");
   }
   const cv::Mat color = fig::rgb(grid.colorR(), grid.colorG(), grid.colorB());
@@ -225,14 +224,17 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   // A map with no known cell, or none inside the world (a run whose localisation noise threw every
   // point off the world), has nothing to compare: the exploration itself succeeded, so its
   // evaluation says why it was skipped instead of failing the run after the other outputs.
-  const json head = {{"map", "map"}, {"against", "world"}, {"world", explorer.world().name()}};
+  // An explorer on a robot has no ground truth to compare with: its evaluation says so.
+  const json head = {{"map", "map"}, {"against", "world"}, {"world", explorer.site().name}};
   std::optional<MapEvaluation> ev;
-  std::string skipped;
-  try {
-    ev = evaluateAgainstWorld(mapping::MapLayers::fromGrid(grid), explorer.world(),
-                              explorer.parameters().get("obstacle_roughness"), &nav, "model");
-  } catch (const InvalidInput& e) {
-    skipped = e.what();
+  std::string skipped = "no world: the exploration ran on a robot, not in the simulator";
+  if (explorer.hasWorld()) {
+    try {
+      ev = evaluateAgainstWorld(mapping::MapLayers::fromGrid(grid), explorer.world(),
+                                explorer.parameters().get("obstacle_roughness"), &nav, "model");
+    } catch (const InvalidInput& e) {
+      skipped = e.what();
+    }
   }
   if (ev) {
     writeEvaluation(*ev, out / "evaluation", head, s, &explorer.parameters());

@@ -50,16 +50,20 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   return o;
 }
 
-GridGeometry explorationGeometry(const World& world, double cell_size) {
+ExplorationSite ExplorationSite::of(const World& world) {
+  return {world.name(), world.geometry(), world.bounds(), world.sensor()};
+}
+
+GridGeometry explorationGeometry(const ExplorationSite& site, double cell_size) {
   // The map covers the world's images at the map's own resolution (everything outside the
   // images is an obstacle that is never observed, world-format.md).
-  const GridGeometry& w = world.geometry();
+  const GridGeometry& w = site.extent;
   const double width = std::ceil(w.sizeX() / cell_size - 1e-9);
   const double height = std::ceil(w.sizeY() / cell_size - 1e-9);
   if (!(width * height <= kMaxExplorationCells))
     throw InvalidConfig("parameter 'cell_size' = " + formatNumber(cell_size) +
                         " m gives a map of " + formatNumber(width) + " x " + formatNumber(height) +
-                        " cells over world '" + world.name() + "', more than " +
+                        " cells over world '" + site.name + "', more than " +
                         formatNumber(kMaxExplorationCells) + "; use a larger cell_size");
   GridGeometry g;
   g.resolution = cell_size;
@@ -67,6 +71,10 @@ GridGeometry explorationGeometry(const World& world, double cell_size) {
   g.width = static_cast<int>(width);
   g.height = static_cast<int>(height);
   return g;
+}
+
+GridGeometry explorationGeometry(const World& world, double cell_size) {
+  return explorationGeometry(ExplorationSite::of(world), cell_size);
 }
 
 namespace {
@@ -116,17 +124,17 @@ mapping::SpatialGoalOptions spatialOptions(const Parameters& params, const Senso
   return o;
 }
 
-std::vector<std::string> gaitNames(const World& w) {
+std::vector<std::string> gaitNames(const std::vector<Gait>& gaits) {
   std::vector<std::string> names;
-  for (const auto& g : w.gaits()) names.push_back(g.name);
+  for (const auto& g : gaits) names.push_back(g.name);
   return names;
 }
 
 /// Each gait's GP prior mean (gait_prior; CostModelSet's idealGaitCost), or none (the shared one).
-std::vector<double> gaitPriors(const World& w, const Parameters& p) {
+std::vector<double> gaitPriors(const std::vector<Gait>& gaits, const Parameters& p) {
   std::vector<double> priors;
   if (p.getInt("gait_prior") == 0) return priors;
-  for (const auto& g : w.gaits())
+  for (const auto& g : gaits)
     priors.push_back(learning::idealGaitCost(p.get("v_max"), g.max_speed, p.get("cost_high")));
   return priors;
 }
@@ -135,19 +143,32 @@ std::vector<double> gaitPriors(const World& w, const Parameters& p) {
 
 Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
                    ExplorerOptions options, std::uint64_t seed)
+    : Explorer(world, nullptr, ExplorationSite::of(*world), params, options, seed) {}
+
+Explorer::Explorer(RobotInterface& robot, ExplorationSite site, const Parameters& params,
+                   ExplorerOptions options, std::uint64_t seed)
+    : Explorer(nullptr, &robot, std::move(site), params, options, seed) {}
+
+Explorer::Explorer(std::shared_ptr<const World> world, RobotInterface* robot, ExplorationSite site,
+                   const Parameters& params, ExplorerOptions options, std::uint64_t seed)
     : world_(std::move(world)),
+      site_(std::move(site)),
       params_(params),
       options_(options),
       seed_(seed),
-      geometry_(explorationGeometry(*world_, params.get("cell_size"))),
-      sim_(world_, seed, SimulatorOptions::fromParameters(params)),
-      controller_(sim_, Controller::Options::fromParameters(params)),
+      geometry_(explorationGeometry(site_, params.get("cell_size"))),
+      owned_sim_(robot ? nullptr
+                       : std::make_unique<Simulator>(world_, seed,
+                                                     SimulatorOptions::fromParameters(params))),
+      robot_(robot ? *robot : *owned_sim_),
+      controller_(robot_, Controller::Options::fromParameters(params)),
       grid_(geometry_, mapping::ElevationGridOptions::fromParameters(params)),
 
       octree_(params.get("cell_size")),
-      spatial_(spatialOptions(params, world_->sensor())),
-      models_(gaitNames(*world_), geometry_, learning::GaitCostModelOptions::fromParameters(params),
-              gaitPriors(*world_, params)),
+      spatial_(spatialOptions(params, site_.sensor)),
+      models_(gaitNames(robot_.gaits()), geometry_,
+              learning::GaitCostModelOptions::fromParameters(params),
+              gaitPriors(robot_.gaits(), params)),
       measurement_(geometry_, learning::CostMeasurementOptions::fromParameters(params)),
       learning_rng_(makeRng(seed, "learning")),
       spatial_tick_(options.spatial_rate),
@@ -155,17 +176,17 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
       planning_tick_(options.planning_rate),
       octree_tick_(options.octree_rate),
       trajectory_tick_(2.0) {
-  const auto& b = world_->bounds();
+  const auto& b = site_.bounds;
   bounds_ = {b.xmin, b.ymin, b.xmax, b.ymax};
-  result_.cost_goals_reached.assign(world_->gaits().size(), 0);
-  prev_cost_goals_.assign(world_->gaits().size(), -1);
+  result_.cost_goals_reached.assign(robot_.gaits().size(), 0);
+  prev_cost_goals_.assign(robot_.gaits().size(), -1);
   if (options_.method == ExplorationMethod::SpatialOnly) controller_.useReactiveGaits();
 
   // The robot stands on its footprint: those cells count as known (method-notes §9), at the
   // elevation under the robot (it knows its own height above the ground it stands on).
   const CellIndex c = robotCell();
   known_centers_.push_back(c);
-  const double z = world_->elevationAt(sim_.pose().position).value_or(0.0);
+  const double z = robot_.groundElevation();
   for (const auto& o : planning::discOffsets(params.get("robot_radius"), geometry_.resolution)) {
     const CellIndex k = c + o;
     if (geometry_.contains(k)) grid_.assumeKnown(k, static_cast<float>(z));
@@ -173,12 +194,17 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
   lookAroundAtStart();
 }
 
-CellIndex Explorer::robotCell() const { return geometry_.cellOf(sim_.pose().position); }
+const World& Explorer::world() const {
+  if (!world_) throw Error("explorer on site '" + site_.name + "' has no world (a robot's run)");
+  return *world_;
+}
+
+CellIndex Explorer::robotCell() const { return geometry_.cellOf(robot_.pose().position); }
 
 void Explorer::lookAroundAtStart() {
   // Algorithm 1 starts with an empty map; a pitched camera does not see the ground under the
   // robot, so it turns in place once to look around (method-notes §9).
-  sim_.turnInPlace(2.0 * M_PI);
+  robot_.turnInPlace(2.0 * M_PI);
   looking_around_ = true;
 }
 
@@ -213,20 +239,20 @@ Seconds Explorer::lastInformativeCostGainTime(GaitId g) const {
 }
 
 void Explorer::mapFrame() {
-  perception::ColoredCloud cloud = sim_.sense();
+  perception::ColoredCloud cloud = robot_.sense();
   ++result_.frames;
   if (cloud.empty()) return;
-  const auto variances = simulatedHeightVariances(cloud, world_->sensor());
+  const auto variances = simulatedHeightVariances(cloud, site_.sensor);
   result_.points_sensed += cloud.size();
   result_.points_in_grid += grid_.addCloud(cloud, variances);
   descriptors_stale_ = true;
   // The colour octree is the 3-D record of the map (written as map/octomap.ot); it is fed at
   // octree_rate with discretized ray insertion, the grid at the sensor rate.
-  if (octree_tick_.due(sim_.now())) octree_.insertCloud(cloud, world_->sensor().range, true);
+  if (octree_tick_.due(robot_.now())) octree_.insertCloud(cloud, site_.sensor.range, true);
 }
 
 void Explorer::measureCost() {
-  const MotionSample& m = sim_.lastMotion();
+  const MotionSample& m = robot_.lastMotion();
   // Every step is passed on; CostMeasurement's window pauses while the robot stands or turns
   // (walking = false), so standing still measures nothing.
   learning::CostSample s;
@@ -259,14 +285,14 @@ void Explorer::checkBlocked() {
   // kBlockedTimeout, marks the cells it touches (RobotInterface::contacts) as obstacles for
   // planning, and plans again; without this it pushes until no_progress_timeout.
   constexpr Seconds kBlockedTimeout = 2.0;
-  if (sim_.motionState() != MotionState::Blocked || controller_.samplingActive()) {
+  if (robot_.motionState() != MotionState::Blocked || controller_.samplingActive()) {
     blocked_since_ = -1.0;
     return;
   }
-  if (blocked_since_ < 0.0) blocked_since_ = sim_.now();
-  if (sim_.now() - blocked_since_ < kBlockedTimeout) return;
+  if (blocked_since_ < 0.0) blocked_since_ = robot_.now();
+  if (robot_.now() - blocked_since_ < kBlockedTimeout) return;
   blocked_since_ = -1.0;
-  for (const auto& c : bumpedCells(sim_, geometry_, params_.get("robot_radius")))
+  for (const auto& c : bumpedCells(robot_, geometry_, params_.get("robot_radius")))
     bumped_.push_back(c);
   ++result_.bumps;
   current_.reset();
@@ -461,8 +487,8 @@ void Explorer::plan() {
   // sequencer ignores the robot's heading: on courtyard-small the proposed method spent 493 s of
   // its exploration turning or standing against greedy's 392 s (docs/results.md).
   {
-    const Pose2 pose = sim_.pose();
-    const Gait& gait = world_->gaits()[static_cast<std::size_t>(sim_.gait())];
+    const Pose2 pose = robot_.pose();
+    const Gait& gait = robot_.gaits()[static_cast<std::size_t>(robot_.gait())];
     const double v_max = params_.get("v_max");
     for (Eigen::Index j = 1; j < D.cols(); ++j) {
       if (!std::isfinite(D(0, j))) continue;
@@ -576,7 +602,7 @@ void Explorer::checkGoalReached() {
     goal_reached_ = true;
     return;
   }
-  if (current_->spatial) last_progress_ = sim_.now();  // a cost goal progresses by walking
+  if (current_->spatial) last_progress_ = robot_.now();  // a cost goal progresses by walking
   if (current_->user) {
     const std::int64_t id = current_->id;
     user_goals_.erase(std::remove_if(user_goals_.begin(), user_goals_.end(),
@@ -597,9 +623,9 @@ void Explorer::checkGoalReached() {
     spatial_stale_ = true;
     // The look-around turns a limited field of view; an omnidirectional ring already sees all
     // round, so turning it in place would only spend time (decision, docs/decisions/explorer.md).
-    if (options_.look_around_at_spatial_goals && world_->sensor().type != SensorType::Ring) {
+    if (options_.look_around_at_spatial_goals && site_.sensor.type != SensorType::Ring) {
       controller_.stop();
-      sim_.turnInPlace(2.0 * M_PI);
+      robot_.turnInPlace(2.0 * M_PI);
       looking_around_ = true;
     }
   } else {
@@ -608,7 +634,7 @@ void Explorer::checkGoalReached() {
     const Layer valid = valid_;
     const GridGeometry g = geometry_;
     const Meters room = controller_.startForwardSampling(
-        current_->gait, world_->bounds(), [valid, g](const Position2& p) {
+        current_->gait, site_.bounds, [valid, g](const Position2& p) {
           const auto c = g.cellAt(p);
           return c && valid((*c).x(), (*c).y()) > 0.5f;
         });
@@ -641,25 +667,25 @@ void Explorer::end(bool finished, const std::string& reason) {
   controller_.stop();
   result_.finished = finished;
   result_.reason = reason;
-  result_.exploration_time = sim_.now();
+  result_.exploration_time = robot_.now();
   result_.path_length = controller_.pathLength();
   result_.gait_time = controller_.gaitTimes();
   result_.stuck_events = controller_.stuckEvents();
   std::size_t known = 0;
   for (int iy = 0; iy < geometry_.height; ++iy)
     for (int ix = 0; ix < geometry_.width; ++ix)
-      if (grid_.isKnown(ix, iy) && world_->bounds().contains(geometry_.center(ix, iy))) ++known;
+      if (grid_.isKnown(ix, iy) && site_.bounds.contains(geometry_.center(ix, iy))) ++known;
   result_.explored_area_m2 =
       static_cast<double>(known) * geometry_.resolution * geometry_.resolution;
 }
 
 bool Explorer::step() {
   if (ended_) return false;
-  const Seconds t = sim_.now();
-  if (sim_.sensorDue()) mapFrame();
-  if (trajectory_tick_.due(t)) trajectory_.emplace_back(sim_.pose().position, sim_.gait());
+  const Seconds t = robot_.now();
+  if (robot_.sensorDue()) mapFrame();
+  if (trajectory_tick_.due(t)) trajectory_.emplace_back(robot_.pose().position, robot_.gait());
 
-  if (looking_around_ && !sim_.turningInPlace()) looking_around_ = false;
+  if (looking_around_ && !robot_.turningInPlace()) looking_around_ = false;
   if (sampling_ && !controller_.samplingActive()) sampling_ = false;
 
   if (!looking_around_ && spatial_tick_.due(t)) {
@@ -696,15 +722,15 @@ bool Explorer::step() {
   }
 
   controller_.update();
-  sim_.step();
+  robot_.advance();
   measureCost();
   checkBlocked();
 
   if (controller_.pathLength() > last_length_ + 0.05) {
     last_length_ = controller_.pathLength();
-    last_progress_ = sim_.now();
+    last_progress_ = robot_.now();
   }
-  if (sim_.now() >= options_.max_time) {
+  if (robot_.now() >= options_.max_time) {
     end(false, "max time reached");
     return false;
   }
@@ -715,7 +741,7 @@ bool Explorer::step() {
                               : "no reachable goal");
     return false;
   }
-  if (sim_.now() - last_progress_ > options_.no_progress_timeout) {
+  if (robot_.now() - last_progress_ > options_.no_progress_timeout) {
     end(false, "robot made no progress for " + formatNumber(options_.no_progress_timeout) + " s");
     return false;
   }
@@ -725,7 +751,7 @@ bool Explorer::step() {
 ExplorationResult Explorer::run(const std::function<void(Seconds)>& progress) {
   std::int64_t k = 0;
   while (step())
-    if (progress && (++k % 2000) == 0) progress(sim_.now());
+    if (progress && (++k % 2000) == 0) progress(robot_.now());
   return result_;
 }
 

@@ -94,6 +94,10 @@ std::vector<Position2> Simulator::contacts() const {
   return out;
 }
 
+double Simulator::groundElevation() const {
+  return world_->elevationAt(estimate_.position).value_or(0.0);
+}
+
 bool Simulator::sensorDue() const { return now() + 1e-9 >= next_frame_; }
 
 perception::ColoredCloud Simulator::sense() {

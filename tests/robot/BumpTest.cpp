@@ -16,12 +16,16 @@ class FakeRobot : public RobotInterface {
   std::vector<Position2> contacts_;
   std::vector<Gait> gaits_;
   MotionSample last_;
+  void advance() override {}
   Seconds now() const override { return 0.0; }
   Pose2 pose() const override { return pose_; }
   const std::vector<Gait>& gaits() const override { return gaits_; }
   double footprintRadius() const override { return 0.25; }
+  double groundElevation() const override { return 0.0; }
   void command(const std::vector<Position2>&, GaitId) override {}
   void setGait(GaitId) override {}
+  void turnInPlace(double) override {}
+  bool turningInPlace() const override { return false; }
   GaitId gait() const override { return 0; }
   std::size_t remainingPathPoints() const override { return 0; }
   MotionState motionState() const override { return MotionState::Blocked; }

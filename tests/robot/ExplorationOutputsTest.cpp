@@ -311,5 +311,34 @@ TEST_F(ExplorationOutputs, InformationGainBeforeTheFirstSpatialUpdateIsTheUnknow
   fs::remove_all(out);
 }
 
+TEST_F(ExplorationOutputs, ARobotsRunNamesItsSiteAndSkipsTheEvaluation) {
+  // An explorer on a robot (here the world's simulator, driven from outside) has no ground
+  // truth: the outputs name its site and sensor, and evaluation/ says why it is empty.
+  const Parameters p = test::worldParameters(*world_);
+  ExplorerOptions o = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  o.max_time = 20.0;
+  Simulator robot(world_, 1, SimulatorOptions::fromParameters(p));
+  ExplorationSite site = ExplorationSite::of(*world_);
+  site.name = "field";
+  Explorer e(robot, site, p, o, 1);
+  (void)e.run();
+  const fs::path out =
+      fs::temp_directory_path() / ("travex-outputs-robot-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  writeExplorationOutputs(e, out);
+  std::ifstream ev(out / "evaluation" / "summary.json");
+  const auto j = nlohmann::json::parse(ev);
+  EXPECT_EQ(j["world"], "field");
+  ASSERT_TRUE(j.contains("skipped"));
+  EXPECT_NE(j["skipped"].get<std::string>().find("no world"), std::string::npos) << j["skipped"];
+  EXPECT_FALSE(j.contains("coverage"));
+  std::ifstream map(out / "map" / "summary.json");
+  const auto m = nlohmann::json::parse(map);
+  EXPECT_EQ(m["inputs"][0], "robot's pinhole camera, site field");
+  EXPECT_GT(m["frames"].get<int>(), 0);
+  EXPECT_EQ(NavigationModel::load(out / "model").world, "field");
+  fs::remove_all(out);
+}
+
 }  // namespace
 }  // namespace travex::robot

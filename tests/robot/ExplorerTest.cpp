@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -183,7 +184,7 @@ TEST(Explorer, ReachingACostGoalEnforcesItsGait) {
       ASSERT_TRUE(pursued.has_value());
       ASSERT_TRUE(e.controller().enforcedGait().has_value());
       EXPECT_EQ(*e.controller().enforcedGait(), *pursued);
-      EXPECT_EQ(e.simulator().gait(), *pursued);
+      EXPECT_EQ(e.robot().gait(), *pursued);
       checked = true;
       break;
     }
@@ -458,8 +459,7 @@ TEST(Explorer, APursuedSpatialSiteThatStillSeesUnknownCellsIsKept) {
       if (now && last && last_spatial && spatial && !(*now == *last).all()) {
         const CellIndex d = *now - *last;
         const float gain = e.spatialGoals().informationGain()(last->x(), last->y());
-        const bool reached =
-            (e.grid().geometry().cellOf(e.simulator().pose().position) == *last).all();
+        const bool reached = (e.grid().geometry().cellOf(e.robot().pose().position) == *last).all();
         if (double(d.x()) * d.x() + double(d.y()) * d.y() > r * r && std::isfinite(gain) &&
             gain > 0.0f && !reached)
           ++count;
@@ -495,6 +495,78 @@ TEST(Explorer, RobotStuckForeverEndsTheRunWithAReason) {
   EXPECT_NEAR(look_around, 4.0 * M_PI, 1e-12);
   EXPECT_GE(r.exploration_time, 120.0);
   EXPECT_LE(r.exploration_time, 120.0 + look_around + 1.0);
+}
+
+/// A robot driver that is not the Simulator: it forwards every RobotInterface call to a
+/// simulator it owns, as a real robot's driver forwards them to the hardware, and counts the
+/// control periods it was given.
+class ForwardingRobot : public RobotInterface {
+ public:
+  ForwardingRobot(std::shared_ptr<const World> w, std::uint64_t seed, const Parameters& p)
+      : sim_(std::move(w), seed, SimulatorOptions::fromParameters(p)) {}
+  void advance() override {
+    ++periods_;
+    sim_.advance();
+  }
+  Seconds now() const override { return sim_.now(); }
+  Pose2 pose() const override { return sim_.pose(); }
+  const std::vector<Gait>& gaits() const override { return sim_.gaits(); }
+  double footprintRadius() const override { return sim_.footprintRadius(); }
+  double groundElevation() const override { return sim_.groundElevation(); }
+  void command(const std::vector<Position2>& path, GaitId g) override { sim_.command(path, g); }
+  void setGait(GaitId g) override { sim_.setGait(g); }
+  void turnInPlace(double angle) override { sim_.turnInPlace(angle); }
+  bool turningInPlace() const override { return sim_.turningInPlace(); }
+  GaitId gait() const override { return sim_.gait(); }
+  std::size_t remainingPathPoints() const override { return sim_.remainingPathPoints(); }
+  MotionState motionState() const override { return sim_.motionState(); }
+  const MotionSample& lastMotion() const override { return sim_.lastMotion(); }
+  std::vector<Position2> contacts() const override { return sim_.contacts(); }
+  bool sensorDue() const override { return sim_.sensorDue(); }
+  perception::ColoredCloud sense() override { return sim_.sense(); }
+  [[nodiscard]] std::int64_t periods() const { return periods_; }
+
+ private:
+  Simulator sim_;
+  std::int64_t periods_ = 0;
+};
+
+TEST(Explorer, RunsOnAnyRobotInterfaceAsOnItsWorldsSimulator) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const auto options = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  Explorer simulated(w, p, options, 3);
+  const ExplorationResult a = simulated.run();
+
+  // The same robot behind the interface, on a site that names no world: the same run, step for
+  // step, and one control period of the robot's per explorer step.
+  ForwardingRobot robot(w, 3, p);
+  ExplorationSite site = ExplorationSite::of(*w);
+  site.name = "field";
+  Explorer onRobot(robot, site, p, options, 3);
+  EXPECT_FALSE(onRobot.hasWorld());
+  EXPECT_THROW((void)onRobot.world(), Error);
+  std::int64_t steps = 0;
+  while (onRobot.step()) ++steps;
+  const ExplorationResult& b = onRobot.result();
+  ASSERT_TRUE(a.finished) << a.reason;
+  EXPECT_EQ(b.finished, a.finished);
+  EXPECT_EQ(b.reason, a.reason);
+  EXPECT_EQ(b.exploration_time, a.exploration_time);
+  EXPECT_EQ(b.path_length, a.path_length);
+  EXPECT_EQ(b.cost_goals_reached, a.cost_goals_reached);
+  EXPECT_EQ(b.spatial_goals_reached, a.spatial_goals_reached);
+  EXPECT_EQ(b.frames, a.frames);
+  EXPECT_EQ(b.explored_area_m2, a.explored_area_m2);
+  ASSERT_EQ(onRobot.trajectory().size(), simulated.trajectory().size());
+  for (std::size_t i = 0; i < simulated.trajectory().size(); ++i) {
+    EXPECT_TRUE(onRobot.trajectory()[i].first == simulated.trajectory()[i].first) << i;
+    EXPECT_EQ(onRobot.trajectory()[i].second, simulated.trajectory()[i].second) << i;
+  }
+  // Every step but the last (which ends the run before the robot moves) lets one period pass.
+  EXPECT_EQ(robot.periods(), steps);
+  EXPECT_NEAR(robot.now(), static_cast<double>(steps) * RobotInterface::kControlPeriod, 1e-9);
 }
 
 }  // namespace

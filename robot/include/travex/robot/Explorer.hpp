@@ -86,15 +86,29 @@ struct ExplorationResult {
   std::size_t points_in_grid = 0;  ///< of them, those inside the map's grid
 };
 
+/// What the explorer knows of a place before it has seen any of it: the area its map covers, the
+/// bounds its goals must lie in, and the robot's sensor (its kind and depth-noise model). A world
+/// gives all three (of()); on a real robot they come from the operator's configuration.
+struct ExplorationSite {
+  std::string name;     ///< for messages and summaries (the world's name)
+  GridGeometry extent;  ///< the area the map covers (the map uses its own cell_size)
+  Bounds bounds;        ///< goals are pursued only inside (Algorithm 1)
+  SensorSpec sensor;    ///< kind (look-around or not), range, depth noise (map-cell variances)
+  [[nodiscard]] static ExplorationSite of(const World& world);
+};
+
 /// Most cells an exploration map may have (every layer of the grid, the cost maps and the
 /// viewshed's padding scale with it; 2·10⁷ cells take about 1.4 GB), as `travex map --max-cells`.
 inline constexpr double kMaxExplorationCells = 2e7;
 
-/// The exploration map's grid: the world's extent at `cell_size` [m].
+/// The exploration map's grid: the site's extent at `cell_size` [m].
 /// @throws InvalidConfig naming cell_size when the grid would exceed kMaxExplorationCells
+[[nodiscard]] GridGeometry explorationGeometry(const ExplorationSite& site, double cell_size);
+/// The same for a world's site.
 [[nodiscard]] GridGeometry explorationGeometry(const World& world, double cell_size);
 
-/// Algorithm 1 on a simulator. Owns the map, the models and the simulated robot.
+/// Algorithm 1 on a robot: the simulator of a world, or any RobotInterface. Owns the map and the
+/// models (and, given a world, the simulated robot).
 ///
 /// Schedule per 0.05 s control step (Table 4): a sensor frame is fused into the elevation grid
 /// when the sensor is due (its rate_hz; 5 Hz in the shipped worlds) and into the octree at
@@ -105,9 +119,15 @@ inline constexpr double kMaxExplorationCells = 2e7;
 /// parallel threads.
 class Explorer {
  public:
+  /// Explores `world` with its simulated robot (a Simulator seeded with `seed`).
   /// @throws InvalidInput when the world's start is not a valid robot position.
   Explorer(std::shared_ptr<const World> world, const Parameters& params, ExplorerOptions options,
            std::uint64_t seed);
+  /// Explores `site` with `robot`, which must outlive the explorer (a real robot's driver, or a
+  /// simulator the caller owns). The explorer calls only RobotInterface; step() advances it by
+  /// one control period. No world: world() throws, and the outputs skip the evaluation.
+  Explorer(RobotInterface& robot, ExplorationSite site, const Parameters& params,
+           ExplorerOptions options, std::uint64_t seed);
 
   /// Runs until finished, max_time, no reachable goal or no progress.
   /// @param progress called now and then with the simulated time [s]
@@ -117,8 +137,12 @@ class Explorer {
   bool step();
 
   [[nodiscard]] const ExplorationResult& result() const { return result_; }
-  [[nodiscard]] Seconds now() const { return sim_.now(); }
-  [[nodiscard]] const World& world() const { return *world_; }
+  [[nodiscard]] Seconds now() const { return robot_.now(); }
+  /// Whether the explorer has a world (its ground truth): the world constructor's.
+  [[nodiscard]] bool hasWorld() const { return world_ != nullptr; }
+  /// @throws Error when the explorer runs on a robot without a world (see hasWorld()).
+  [[nodiscard]] const World& world() const;
+  [[nodiscard]] const ExplorationSite& site() const { return site_; }
   [[nodiscard]] const Parameters& parameters() const { return params_; }
   [[nodiscard]] const ExplorerOptions& options() const { return options_; }
   [[nodiscard]] const mapping::ElevationGrid& grid() const { return grid_; }
@@ -127,7 +151,8 @@ class Explorer {
   [[nodiscard]] const mapping::SpatialGoals& spatialGoals() const { return spatial_; }
   [[nodiscard]] const learning::CostModelSet& models() const { return models_; }
   [[nodiscard]] learning::CostModelSet& models() { return models_; }
-  [[nodiscard]] Simulator& simulator() { return sim_; }
+  [[nodiscard]] RobotInterface& robot() { return robot_; }
+  [[nodiscard]] const RobotInterface& robot() const { return robot_; }
   [[nodiscard]] const Controller& controller() const { return controller_; }
   /// The cost map of the last plan (the merged learned cost, Eqs. 12–13; for spatial-only,
   /// gait 0's learned cost alone).
@@ -175,6 +200,9 @@ class Explorer {
     std::vector<CellIndex> sites;
   };
 
+  Explorer(std::shared_ptr<const World> world, RobotInterface* robot, ExplorationSite site,
+           const Parameters& params, ExplorerOptions options, std::uint64_t seed);
+
   void lookAroundAtStart();
   void mapFrame();
   void measureCost();
@@ -200,13 +228,15 @@ class Explorer {
   void refreshValid();
   void checkBlocked();
 
-  std::shared_ptr<const World> world_;
+  std::shared_ptr<const World> world_;  ///< null on a robot without a world
+  ExplorationSite site_;
   Parameters params_;
   ExplorerOptions options_;
   std::uint64_t seed_;
   GridGeometry geometry_;
   std::array<double, 4> bounds_{};
-  Simulator sim_;
+  std::unique_ptr<Simulator> owned_sim_;  ///< the world's simulated robot, if the explorer owns it
+  RobotInterface& robot_;
   Controller controller_;
   mapping::ElevationGrid grid_;
 

@@ -68,7 +68,7 @@ struct SimulatorOptions {
 /// estimated pose, as a real robot's mapping would see them.
 class Simulator : public RobotInterface {
  public:
-  static constexpr Seconds kControlStep = 0.05;  ///< [s]
+  static constexpr Seconds kControlStep = kControlPeriod;  ///< [s]
 
   using Options = SimulatorOptions;
 
@@ -82,10 +82,13 @@ class Simulator : public RobotInterface {
   void step();
 
   // RobotInterface
+  void advance() override { step(); }
   [[nodiscard]] Seconds now() const override { return hexapod_.time(); }
   [[nodiscard]] Pose2 pose() const override { return estimate_; }
   [[nodiscard]] const std::vector<Gait>& gaits() const override { return world_->gaits(); }
   [[nodiscard]] double footprintRadius() const override { return world_->robot().footprint_radius; }
+  /// The world's elevation at the estimated position (0 outside the world's images).
+  [[nodiscard]] double groundElevation() const override;
   void command(const std::vector<Position2>& path, GaitId gait) override;
   void setGait(GaitId gait) override { hexapod_.setGait(gait); }
   [[nodiscard]] GaitId gait() const override { return hexapod_.gait(); }
@@ -109,11 +112,8 @@ class Simulator : public RobotInterface {
   [[nodiscard]] Sensor& sensor() { return *sensor_; }
   [[nodiscard]] const std::shared_ptr<const TerrainScene>& scene() const { return scene_; }
   [[nodiscard]] static Rates rates() { return Rates{}; }
-  /// Turns in place by `angle` [rad] (counter-clockwise when positive) at the gait's turn rate,
-  /// dropping any path: the start-up look-around of Algorithm 1 (method-notes §9).
-  void turnInPlace(double angle) { hexapod_.turnInPlace(angle); }
-  /// Whether a turnInPlace() is still in progress.
-  [[nodiscard]] bool turningInPlace() const { return hexapod_.pendingTurn() != 0.0; }
+  void turnInPlace(double angle) override { hexapod_.turnInPlace(angle); }
+  [[nodiscard]] bool turningInPlace() const override { return hexapod_.pendingTurn() != 0.0; }
   /// Frames taken so far.
   [[nodiscard]] std::size_t framesTaken() const { return frames_; }
 
