@@ -145,9 +145,29 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
                    ExplorerOptions options, std::uint64_t seed)
     : Explorer(world, nullptr, ExplorationSite::of(*world), params, options, seed) {}
 
+namespace {
+
+/// The site and robot an explorer without a world is given, checked before anything is built.
+ExplorationSite checkedSite(ExplorationSite site, const RobotInterface& robot) {
+  const std::string what = "exploration site '" + site.name + "': ";
+  const GridGeometry& e = site.extent;
+  if (!(e.resolution > 0.0) || e.width <= 0 || e.height <= 0 || !e.origin.allFinite())
+    throw InvalidConfig(what + "its extent has no area");
+  const Bounds& b = site.bounds;
+  if (!(b.xmin < b.xmax && b.ymin < b.ymax))
+    throw InvalidConfig(what + "its bounds are empty (need xmin < xmax and ymin < ymax)");
+  if (robot.gaits().empty()) throw InvalidConfig(what + "the robot reports no gait");
+  if (!e.cellAt(robot.pose().position))
+    throw InvalidInput(what + "the robot's position " + formatNumber(robot.pose().position.x()) +
+                       ", " + formatNumber(robot.pose().position.y()) + " lies outside its extent");
+  return site;
+}
+
+}  // namespace
+
 Explorer::Explorer(RobotInterface& robot, ExplorationSite site, const Parameters& params,
                    ExplorerOptions options, std::uint64_t seed)
-    : Explorer(nullptr, &robot, std::move(site), params, options, seed) {}
+    : Explorer(nullptr, &robot, checkedSite(std::move(site), robot), params, options, seed) {}
 
 Explorer::Explorer(std::shared_ptr<const World> world, RobotInterface* robot, ExplorationSite site,
                    const Parameters& params, ExplorerOptions options, std::uint64_t seed)

@@ -569,5 +569,34 @@ TEST(Explorer, RunsOnAnyRobotInterfaceAsOnItsWorldsSimulator) {
   EXPECT_NEAR(robot.now(), static_cast<double>(steps) * RobotInterface::kControlPeriod, 1e-9);
 }
 
+TEST(Explorer, ARobotsSiteIsCheckedBeforeTheRun) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const auto options = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  Simulator robot(w, 1, SimulatorOptions::fromParameters(p));
+  const auto message = [&](const ExplorationSite& site) -> std::string {
+    try {
+      Explorer e(robot, site, p, options, 1);
+    } catch (const Error& e) {  // InvalidConfig or InvalidInput
+      return e.what();
+    }
+    return "accepted";
+  };
+  ExplorationSite site = ExplorationSite::of(*w);
+  site.name = "field";
+  EXPECT_EQ(message(site), "accepted");
+  ExplorationSite no_area = site;
+  no_area.extent.width = 0;
+  EXPECT_EQ(message(no_area), "exploration site 'field': its extent has no area");
+  ExplorationSite no_bounds = site;
+  no_bounds.bounds.xmax = no_bounds.bounds.xmin;
+  EXPECT_NE(message(no_bounds).find("its bounds are empty"), std::string::npos);
+  ExplorationSite elsewhere = site;
+  elsewhere.extent.origin += Position2(100.0, 0.0);
+  EXPECT_NE(message(elsewhere).find("lies outside its extent"), std::string::npos)
+      << message(elsewhere);
+}
+
 }  // namespace
 }  // namespace travex::robot

@@ -126,6 +126,8 @@ class Explorer {
   /// Explores `site` with `robot`, which must outlive the explorer (a real robot's driver, or a
   /// simulator the caller owns). The explorer calls only RobotInterface; step() advances it by
   /// one control period. No world: world() throws, and the outputs skip the evaluation.
+  /// @throws InvalidConfig naming the site when its extent has no area, its bounds are empty or
+  ///         the robot reports no gait; InvalidInput when the robot stands outside the extent.
   Explorer(RobotInterface& robot, ExplorationSite site, const Parameters& params,
            ExplorerOptions options, std::uint64_t seed);
 
