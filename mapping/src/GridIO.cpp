@@ -217,6 +217,8 @@ LoadedGrid loadGrid(const fs::path& grid_dir) {
   std::error_code ec;
   if (!fs::is_directory(grid_dir, ec))
     throw InvalidInput(grid_dir.string() + ": no such grid folder");
+  if (fs::is_directory(yaml_path, ec))
+    throw InvalidInput(yname + ": is a folder, not the grid's YAML file");
   if (!fs::is_regular_file(yaml_path, ec)) throw InvalidInput(yname + ": missing");
   LoadedGrid out;
   out.dir = grid_dir;

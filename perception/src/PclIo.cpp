@@ -14,6 +14,7 @@
 #include <pcl/io/ply_io.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -248,7 +249,9 @@ PcdHeader checkPcdHeader(const std::filesystem::path& path) {
   std::string data;
   std::string line;
   std::size_t header_bytes = 0;
+  int line_no = 0;
   for (int n = 0; data.empty(); ++n) {
+    ++line_no;
     if (n > 1000 || header_bytes > (1u << 20) || !std::getline(in, line)) throw bad("no DATA line");
     header_bytes += line.size() + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -341,6 +344,22 @@ PcdHeader checkPcdHeader(const std::filesystem::path& path) {
       throw InvalidInput(path.string() + ": compressed data size differs from the header");
     if (body < 8 + static_cast<long long>(sizes_le[0]))
       throw InvalidInput(path.string() + ": compressed data ends early (truncated file)");
+  }
+  if (data == "ascii") {
+    // PCL parses each ASCII value with a stream and stores 0 for one that is not a number, so a
+    // corrupt value became a point at z = 0. Every value must be a number ("nan" and "inf" are,
+    // as PCL writes them); the count per line is left to PCL, which refuses a short line.
+    while (std::getline(in, line)) {
+      ++line_no;
+      std::istringstream ss(line);
+      for (std::string v; ss >> v;) {
+        char* end = nullptr;
+        (void)std::strtod(v.c_str(), &end);
+        if (end != v.c_str() + v.size())
+          throw InvalidInput(path.string() + ":" + std::to_string(line_no) + ": '" +
+                             v.substr(0, 20) + "' is not a number");
+      }
+    }
   }
   return header;
 }

@@ -63,7 +63,8 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   mapping::saveGrid(grid, map_dir / "grid", Eigen::Vector3d::Zero(), "map", extra);
   mapping::writeGridPngs(grid, map_dir, explorer.parameters().get("obstacle_roughness"), s);
   {
-    // map/summary.json with the map keys of `travex map`'s summary.
+    // map/summary.json with the map keys of `travex map`'s summary but its wall time, time_s:
+    // that is summary.json's wall_time_s, and would make map/ differ between runs of a seed.
     std::size_t known = 0, passable = 0;
     float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
     for (int i = 0; i < grid.elevation().size(); ++i) {

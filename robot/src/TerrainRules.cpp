@@ -171,11 +171,14 @@ bool TerrainCondition::matches(const Rgb8* color, const float* descriptor) const
 TerrainRules TerrainRules::load(const std::filesystem::path& file) {
   const Ctx ctx{file.string()};
   if (!std::filesystem::exists(file)) ctx.fail("terrain rules file not found");
+  if (std::filesystem::is_directory(file)) ctx.fail("is a folder, not a terrain rules file");
   YAML::Node y;
   try {
     y = YAML::LoadFile(file.string());
   } catch (const YAML::Exception& e) {
     ctx.fail(std::string("malformed YAML: ") + e.what());
+  } catch (const std::exception& e) {  // a stream failure (a device, an unreadable file)
+    ctx.fail(std::string("cannot be read: ") + e.what());
   }
   return parse(y, file.string());
 }

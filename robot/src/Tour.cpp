@@ -99,6 +99,7 @@ NavigationModel NavigationModel::load(const std::filesystem::path& dir) {
   const auto file = dir / "navigation.yaml";
   YAML::Node y;
   try {
+    if (std::filesystem::is_directory(file)) throw YAML::BadFile(file.string());
     y = YAML::LoadFile(file.string());
   } catch (const YAML::BadFile&) {
     throw InvalidInput(file.string() +
@@ -106,6 +107,8 @@ NavigationModel NavigationModel::load(const std::filesystem::path& dir) {
                        "of a travex explore run)");
   } catch (const YAML::Exception& e) {
     throw InvalidInput(file.string() + ": malformed YAML: " + e.what());
+  } catch (const std::exception& e) {  // a stream failure (a device, an unreadable file)
+    throw InvalidInput(file.string() + ": cannot be read: " + e.what());
   }
   NavigationModel m;
   try {

@@ -499,13 +499,18 @@ Layer geometricPassability(const Layer& elevation, double obstacle_roughness) {
 World World::load(const fs::path& dir, std::optional<double> obstacle_roughness) {
   const fs::path yaml_file = dir / "world.yaml";
   YamlCtx ctx{yaml_file.string()};
+  if (fs::is_regular_file(dir))
+    throw InvalidInput(dir.string() + ": is a file; --world takes the world's folder");
   if (!fs::is_directory(dir)) throw InvalidInput(dir.string() + ": world folder does not exist");
   if (!fs::exists(yaml_file)) ctx.fail("missing (a world folder holds world.yaml)");
+  if (fs::is_directory(yaml_file)) ctx.fail("is a folder, not the world's YAML file");
   YAML::Node y;
   try {
     y = YAML::LoadFile(yaml_file.string());
   } catch (const YAML::Exception& e) {
     ctx.fail(std::string("malformed YAML: ") + e.what());
+  } catch (const std::exception& e) {  // a stream failure (a device, an unreadable file)
+    ctx.fail(std::string("cannot be read: ") + e.what());
   }
   World w;
   w.spec_ = parseSpec(ctx, y);

@@ -129,6 +129,19 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
             2);
   EXPECT_NE(err.find("/no/such/world"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  // The world's YAML file instead of its folder, and a world.yaml that is a folder (exit 1).
+  EXPECT_EQ(travex("explore --world '" + (kTiny / "world.yaml").string() + "' --out '" +
+                       (dir_ / "x").string() + "'",
+                   dir_ / "l9", &err),
+            2);
+  EXPECT_NE(err.find("is a file; --world takes the world's folder"), std::string::npos) << err;
+  fs::create_directories(dir_ / "w" / "world.yaml");
+  EXPECT_EQ(travex("explore --world '" + (dir_ / "w").string() + "' --out '" +
+                       (dir_ / "x").string() + "'",
+                   dir_ / "l10", &err),
+            2);
+  EXPECT_NE(err.find("is a folder, not the world's YAML file"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --method sideways --out '" +
                        (dir_ / "y").string() + "'",
                    dir_ / "l2", &err),

@@ -348,9 +348,11 @@ TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
             "property float y\nproperty float z\nend_header\n");
   writeFile(d / "absurd.pcd", pcd("1e30 0 0\n1 2 3\n", 2));
   writeFile(d / "good.pcd", pcd("1 2 3\n1.2 2 3\n", 2));
+  // PCL reads a value that is not a number as 0: it was a point at z = 0, with exit 0.
+  writeFile(d / "word.pcd", pcd("1 2 3\n0.1 0 abc\n", 2));
   for (const char* name : {"garbage.pcd", "garbage.ply", "garbage.ptx", "trunc.pcd",
                            "trunc-binary.pcd", "trunc.ply", "trunc.ptx", "noxyz.pcd", "nan.pcd",
-                           "empty.pcd", "empty.ply", "absurd.pcd", "missing.pcd"}) {
+                           "empty.pcd", "empty.ply", "absurd.pcd", "missing.pcd", "word.pcd"}) {
     SCOPED_TRACE(name);
     const std::string file = (d / name).string();
     expectRefused({file}, file, d);
@@ -364,6 +366,10 @@ TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
   expectRefused({good, "--cell-size=-1"}, "--cell-size", d);
   expectRefused({good, "--pose", "0,0,0,2,0,0,0"}, "--pose", d);
   expectRefused({good, "--pose", "1,2,3"}, "--pose", d);
+  // getline drops one trailing empty item, so "…,0," read as seven numbers.
+  expectRefused({good, "--pose", "0,0,1,1,0,0,0,"}, "--pose: '0,0,1,1,0,0,0,' ends with a comma",
+                d);
+  expectRefused({good, "--bounds", "-1,-1,1,1,"}, "--bounds", d);
   // A NaN pose used to drop every point ("no point survives the crops"); a translation of
   // 1e300 m collapsed the points into a few cells with exit 0.
   expectRefused({good, "--pose", "nan,0,0,1,0,0,0"}, "--pose: 'nan' is not finite", d);
@@ -387,6 +393,17 @@ TEST(MapCommand, GridsBeyondMaxCellsAreRefusedUpFront) {
   EXPECT_EQ(ok.code, 0) << ok.err;
   expectRefused({(d / "wide.pcd").string(), "--cell-size", "1", "--max-cells", "1000"},
                 "--max-cells", d);
+  // The cell size the refusal suggests fits: the lattice's rounding adds a cell per axis, so the
+  // area's ratio alone (31.6 m here) was refused again.
+  const RunResult refused = travexMap({(d / "wide.pcd").string(), "--cell-size", "1", "--max-cells",
+                                       "1000", "--out", (d / "no").string()});
+  const std::size_t at = refused.err.find("--cell-size (");
+  ASSERT_NE(at, std::string::npos) << refused.err;
+  const std::string suggested =
+      refused.err.substr(at + 13, refused.err.find(' ', at + 13) - at - 13);
+  const RunResult fits = travexMap({(d / "wide.pcd").string(), "--cell-size", suggested,
+                                    "--max-cells", "1000", "--out", (d / "fits").string()});
+  EXPECT_EQ(fits.code, 0) << suggested << ": " << fits.err;
 }
 
 // Georeferenced input: x, y shifted by the first input's rounded centre, recorded in both files.

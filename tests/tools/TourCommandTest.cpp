@@ -36,6 +36,15 @@ TEST_F(TourCommand, BadInputIsExitTwoWithOneLine) {
                    dir_ / "l5", &err),
             2);
   EXPECT_NE(err.find("--model"), std::string::npos) << err;
+  EXPECT_NE(err.find("drop --model"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  // A model folder whose navigation.yaml is a folder was an internal error (exit 1).
+  fs::create_directories(dir_ / "model" / "navigation.yaml");
+  EXPECT_EQ(travex("tour --world '" + kTiny.string() + "' --tour tour1 --model '" +
+                       (dir_ / "model").string() + "' --out '" + (dir_ / "m").string() + "'",
+                   dir_ / "l6", &err),
+            2);
+  EXPECT_NE(err.find("no navigation model here"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_EQ(travex("tour --world '" + kTiny.string() + "' --tour nope --out '" +
                        (dir_ / "w").string() + "'",

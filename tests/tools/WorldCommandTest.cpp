@@ -193,6 +193,9 @@ TEST(WorldCommand, BadRulesAndInputsAreExitTwoWithOneLine) {
       {{"world", "--from", kCube, "--terrain-rules", (tmp.path() / "none.yaml").string(), "--out",
         out},
        "none.yaml"},
+      // A folder was an internal error (exit 1) from the stream read.
+      {{"world", "--from", kCube, "--terrain-rules", tmp.path().string(), "--out", out},
+       "is a folder, not a terrain rules file"},
       {{"world", "--from", "/no/such.pcd", "--terrain-rules", good.string(), "--out", out},
        "/no/such.pcd"},
       {{"world", "--from", kCube, "--terrain-rules", good.string(), "--resolution", "-1", "--out",

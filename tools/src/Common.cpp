@@ -86,6 +86,9 @@ void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Para
 std::vector<double> parseNumberList(const std::string& text, std::size_t n,
                                     const std::string& flag) {
   std::vector<double> v;
+  // getline drops one trailing empty item: "1,2," would read as "1,2".
+  if (!text.empty() && text.back() == ',')
+    throw InvalidConfig(flag + ": '" + text + "' ends with a comma");
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {

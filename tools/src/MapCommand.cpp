@@ -295,13 +295,25 @@ class MapCommand : public Command {
     const LatticeCover cx = coverInterval(xy.min().x(), xy.max().x(), res);
     const LatticeCover cy = coverInterval(xy.min().y(), xy.max().y(), res);
     const double w = cx.count, h = cy.count;
-    if (w * h > max_cells_)
-      throw InvalidConfig(
-          "--max-cells: the grid would have " + formatNumber(w) + " x " + formatNumber(h) + " = " +
-          formatNumber(w * h) + " cells (" + formatNumber(w * res) + " m x " +
-          formatNumber(h * res) + " m at " + formatNumber(res) + " m), more than " +
-          formatNumber(max_cells_) + "; use a larger --cell-size (" +
-          formatNumber(res * std::sqrt(w * h / max_cells_), 2) + " m fits) or --bounds");
+    if (w * h > max_cells_) {
+      // The suggestion is a cell size of two significant digits whose lattice really fits: the
+      // area's ratio rounded up, then the next such size while the cover's rounding adds cells.
+      const auto fits = [&](double s) {
+        return static_cast<double>(coverInterval(xy.min().x(), xy.max().x(), s).count) *
+                   static_cast<double>(coverInterval(xy.min().y(), xy.max().y(), s).count) <=
+               max_cells_;
+      };
+      const auto step = [](double s) { return std::pow(10.0, std::floor(std::log10(s)) - 1.0); };
+      double suggest = res * std::sqrt(w * h / max_cells_);
+      suggest = std::ceil(suggest / step(suggest) - 1e-9) * step(suggest);
+      for (int i = 0; i < 1000 && !fits(suggest); ++i) suggest += step(suggest);
+      throw InvalidConfig("--max-cells: the grid would have " + formatNumber(w) + " x " +
+                          formatNumber(h) + " = " + formatNumber(w * h) + " cells (" +
+                          formatNumber(w * res) + " m x " + formatNumber(h * res) + " m at " +
+                          formatNumber(res) + " m), more than " + formatNumber(max_cells_) +
+                          "; use a larger --cell-size (" + formatNumber(suggest, 3) +
+                          " m fits) or --bounds");
+    }
     GridGeometry g;
     g.resolution = res;
     g.origin = Position2(cx.origin, cy.origin);

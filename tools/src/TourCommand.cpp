@@ -45,7 +45,8 @@ class TourCommand : public Command {
       }
     }();
     if (nav == robot::Navigator::Oracle && !model_.empty())
-      throw InvalidConfig("--model: the oracle navigator plans on the world's true costs");
+      throw InvalidConfig(
+          "--model: the oracle navigator plans on the world's true costs; drop --model");
     std::optional<robot::NavigationModel> model;
     if (!model_.empty()) model = robot::NavigationModel::load(model_);
     const bool model_free = nav == robot::Navigator::Baseline || nav == robot::Navigator::Oracle;
