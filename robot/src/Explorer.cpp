@@ -771,7 +771,7 @@ bool Explorer::step() {
 ExplorationResult Explorer::run(const std::function<void(Seconds)>& progress) {
   std::int64_t k = 0;
   while (step())
-    if (progress && (++k % 2000) == 0) progress(robot_.now());
+    if (progress && (++k % 20) == 0) progress(robot_.now());  // each simulated second
   return result_;
 }
 

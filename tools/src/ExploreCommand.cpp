@@ -44,7 +44,8 @@ class ExploreCommand : public Command {
     robot::Explorer explorer(world, params, robot::ExplorerOptions::fromParameters(params, method),
                              opts_.seed);
     const fs::path out = opts_.outDir();
-    Progress bar("explore " + world->name(), params.get("max_time"), opts_.showProgress());
+    // The simulated clock, not a percentage of --max-time: a run usually ends long before it.
+    Progress bar("explore " + world->name() + ", simulated s", 0.0, opts_.showProgress());
     const robot::ExplorationResult r = explorer.run([&](Seconds t) { bar.update(t); });
     bar.finish();
     robot::writeExplorationOutputs(explorer, out);

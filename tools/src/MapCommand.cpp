@@ -17,6 +17,7 @@
 #include "PoseFlag.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
+#include "travex/core/Progress.hpp"
 #include "travex/mapping/GridIO.hpp"
 #include "travex/mapping/MapExport.hpp"
 #include "travex/mapping/Mapper.hpp"
@@ -184,17 +185,26 @@ class MapCommand : public Command {
     rejected.nan -= moved;
     rejected.no_return += kept_nan.no_return;
     rejected.range += kept_nan.no_color;
+    // Writing a large map takes seconds per file: progress counts the six outputs.
+    Progress writing("writing outputs", 6.0, opts_.showProgress());
+    writing.update(0.0);
     mapper.octree()->write(out / "octomap.ot");
+    writing.update(1.0);
     mapping::saveGrid(mapper.grid(), out / "grid", local_origin, "map");
+    writing.update(2.0);
     // PNGs of at least ~512 px on their long side, one cell up to 8×8 px.
     const int scale = std::clamp(512 / std::max(geometry.width, geometry.height), 1, 8);
     mapping::writeGridPngs(mapper.grid(), out, mapper.obstacleRoughness(), scale);
+    writing.update(3.0);
     // Exports for other tools (docs/decisions/formats.md): the grid's cloud as PLY, passability
     // as a ROS map_server map, the octree as an occupancy-only .bt.
     const Eigen::Vector3d origin3(local_origin.x(), local_origin.y(), 0.0);
     const auto ply = mapping::writeGridPly(mapper.grid(), out / "map.ply", origin3);
+    writing.update(4.0);
     const auto pgm = mapping::writeMapServerMap(mapper.grid(), out / "map.yaml", origin3);
+    writing.update(5.0);
     const auto bt = mapping::writeOccupancyBt(*mapper.octree(), out / "octomap.bt");
+    writing.finish();
 
     const auto& grid = mapper.grid();
     const Layer& elevation = grid.elevation();

@@ -132,7 +132,8 @@ class Explorer {
            ExplorerOptions options, std::uint64_t seed);
 
   /// Runs until finished, max_time, no reachable goal or no progress.
-  /// @param progress called now and then with the simulated time [s]
+  /// @param progress called every simulated second with the simulated time [s] (the caller
+  ///        throttles its printing: core's Progress prints at most four times a wall second)
   ExplorationResult run(const std::function<void(Seconds)>& progress = {});
 
   /// One control step. @return false once the exploration has ended (see result()).
