@@ -31,8 +31,11 @@ profile: small
 terrains:
   # mostly grey in the 9-bin colour descriptor (bin 2, docs/decisions/mapping.md): pavement
   - {id: 0, name: pavement-gray, speed: {fast: 1.0, tall: 1.0}, when: {descriptor_bin: 2, min_share: 0.5}}
-  # not grey, and green above red and blue: artificial or real turf. cli.md's example box,
-  # [0, 80, 0]-[120, 255, 120], also takes brown wood such as (93, 83, 74); this one does not.
+  # not grey, in a box around turf greens (artificial or real turf). cli.md's example box,
+  # [0, 80, 0]-[120, 255, 120], also takes brown wood such as (93, 83, 74); this one does not,
+  # but a box cannot ask for green above red: it still takes brown-grey such as (104, 92, 85)
+  # (41 cells of the README's table top). Check the world's preview-traversability.png and
+  # narrow the box for your scans.
   - {id: 2, name: turf-green, speed: {fast: 0.03, tall: 0.8}, when: {rgb_min: [0, 90, 0], rgb_max: [110, 255, 90]}}
   # everything else
   - {id: 1, name: ground, speed: {fast: 0.6, tall: 0.9}}

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <string>
 
 #include "RunTravex.hpp"
@@ -89,6 +91,19 @@ json buildAndExplore(const test::TempDir& tmp, const std::vector<std::string>& f
   std::size_t total = 0;
   for (const auto& t : s["terrains"]) total += t["cells"].get<std::size_t>();
   EXPECT_EQ(total, s["size"][0].get<std::size_t>() * s["size"][1].get<std::size_t>());
+  // The previews: the colour as color.png holds it, and a gray per cell's relative
+  // traversability, upscaled like the shipped worlds' (at least 1 px per cell).
+  EXPECT_EQ(s["previews"], json::array({"preview-color.png", "preview-traversability.png"}));
+  const cv::Mat color = cv::imread((world / "color.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat preview = cv::imread((world / "preview-color.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat trav =
+      cv::imread((world / "preview-traversability.png").string(), cv::IMREAD_COLOR);
+  EXPECT_FALSE(color.empty() || preview.empty() || trav.empty());
+  if (!color.empty() && !preview.empty() && !trav.empty()) {
+    EXPECT_EQ(cv::norm(color, preview, cv::NORM_INF), 0.0);
+    EXPECT_EQ(trav.cols % color.cols, 0);
+    EXPECT_EQ(trav.rows * color.cols, trav.cols * color.rows);
+  }
   // validate_world.py runs at the end of each test (expectValidWorld).
 
   // It loads and is explored like any other world; explore evaluates its map against it.

@@ -118,6 +118,11 @@ class WorldCommand : public Command {
     // 3. Outputs: the world folder, then summary.json.
     const fs::path out = opts_.outDir();
     world.save(out);
+    // Previews, as the shipped worlds have beside their folders: what the rules made of the
+    // scan (relative traversability per cell, obstacles black, the bounds in red) is easier to
+    // check there than in terrain.png's ids. Extra files in a world folder are read by nothing.
+    world.writeColorPreview(out / "preview-color.png");
+    world.writeTraversabilityPreview(out / "preview-traversability.png");
     const GridGeometry& g = world.geometry();
     json terrains = json::array();
     for (std::size_t i = 0; i < rules.rules.size(); ++i)
@@ -146,6 +151,7 @@ class WorldCommand : public Command {
     j["start"] = {world.start().position.x(), world.start().position.y(), world.start().yaw};
     j["bounds"] = {world.bounds().xmin, world.bounds().ymin, world.bounds().xmax,
                    world.bounds().ymax};
+    j["previews"] = {"preview-color.png", "preview-traversability.png"};
     j["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     writeSummary(out, j, params);
     std::cout << "travex world: " << world.name() << " " << g.width << " x " << g.height
