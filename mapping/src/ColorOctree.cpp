@@ -104,17 +104,23 @@ void ColorOctree::insertCloud(const perception::ColoredCloud& cloud_map, double 
 }
 
 void ColorOctree::write(const std::filesystem::path& ot_file) const {
-  writeAtomically(ot_file, [&](const std::filesystem::path& tmp) {
-    if (!impl_->tree->write(tmp.string()))
+  // Through a checked stream: OctoMap's write(filename) returns true for a file cut short by a
+  // full disk, and prints its own line when it cannot open one.
+  writeStreamAtomically(ot_file, [&](std::ostream& out) {
+    if (!impl_->tree->write(out))
       throw InvalidInput(ot_file.string() + ": cannot write the octree");
   });
 }
 
 void ColorOctree::writeBinary(const std::filesystem::path& bt_file) const {
-  writeAtomically(bt_file, [&](const std::filesystem::path& tmp) {
-    if (!impl_->tree->writeBinaryConst(tmp.string()))
+  writeStreamAtomically(bt_file, [&](std::ostream& out) {
+    if (!writeBinary(out))
       throw InvalidInput(bt_file.string() + ": cannot write the binary octree");
   });
+}
+
+bool ColorOctree::writeBinary(std::ostream& out) const {
+  return impl_->tree->writeBinaryConst(out);
 }
 
 ColorOctree ColorOctree::read(const std::filesystem::path& file) {

@@ -173,27 +173,23 @@ MapServerExportStats writeMapServerMap(const ElevationGrid& grid, const fs::path
 
 BtExportStats writeOccupancyBt(const ColorOctree& octree, const fs::path& bt_file) {
   BtExportStats stats;
-  writeAtomically(bt_file, [&](const fs::path& tmp) {
-    // The colour tree's binary stream, then an OcTree read from it and written with its own id.
-    const fs::path scratch = tmp.parent_path() / (tmp.stem().string() + ".color.bt");
-    std::error_code ec;
+  // The colour tree's binary stream (in memory: two bits a node), then an OcTree read from it
+  // and written with its own id through a checked stream.
+  octomap::OcTree tree(octree.resolution());
+  {
     const QuietStderr quiet;
-    try {
-      octree.writeBinary(scratch);
-      octomap::OcTree tree(octree.resolution());
-      if (!tree.readBinary(scratch.string()))
-        throw InvalidInput(bt_file.string() + ": cannot convert the colour octree");
-      fs::remove(scratch, ec);
-      if (!tree.writeBinaryConst(tmp.string()))
-        throw InvalidInput(bt_file.string() + ": cannot write the binary octree");
-      stats.nodes = tree.size();
-      for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
-        stats.occupied_leaves += tree.isNodeOccupied(*it);
-    } catch (...) {
-      fs::remove(scratch, ec);
-      throw;
-    }
+    std::stringstream binary;
+    if (!octree.writeBinary(binary) || !tree.readBinary(binary))
+      throw InvalidInput(bt_file.string() + ": cannot convert the colour octree");
+  }
+  writeStreamAtomically(bt_file, [&](std::ostream& out) {
+    const QuietStderr quiet;
+    if (!tree.writeBinaryConst(out))
+      throw InvalidInput(bt_file.string() + ": cannot write the binary octree");
   });
+  stats.nodes = tree.size();
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
+    stats.occupied_leaves += tree.isNodeOccupied(*it);
   return stats;
 }
 

@@ -91,17 +91,23 @@ cv::Mat upscale(const cv::Mat& image, int scale) {
   return out;
 }
 
-void writePng(const cv::Mat& image, const fs::path& png, int scale) {
-  const cv::Mat out = scale > 1 ? upscale(image, scale) : image;
-  writeAtomically(png, [&](const fs::path& tmp) {
-    bool ok = false;
-    try {
-      ok = cv::imwrite(tmp.string(), out);
-    } catch (const cv::Exception& e) {
-      throw InvalidInput(png.string() + ": cannot write image: " + e.msg);
-    }
-    if (!ok) throw InvalidInput(png.string() + ": cannot write image");
+void writeImage(const cv::Mat& image, const fs::path& file) {
+  std::vector<uchar> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(file.extension().string(), image, bytes);
+  } catch (const cv::Exception& e) {
+    throw InvalidInput(file.string() + ": cannot encode image: " + e.msg);
+  }
+  if (!ok) throw InvalidInput(file.string() + ": cannot encode image");
+  writeStreamAtomically(file, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
   });
+}
+
+void writePng(const cv::Mat& image, const fs::path& png, int scale) {
+  writeImage(scale > 1 ? upscale(image, scale) : image, png);
 }
 
 void writeLayerPng(const Layer& layer, const fs::path& png, Colormap colormap,

@@ -12,6 +12,7 @@
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
 #include "travex/learning/CostMeasurement.hpp"
+#include "travex/mapping/Render.hpp"
 #include "travex/planning/CostMap.hpp"
 #include "travex/planning/Footprint.hpp"
 #include "travex/planning/GridPlanner.hpp"
@@ -53,9 +54,7 @@ void writeLayerTiff(const std::filesystem::path& file, const Layer& layer) {
   cv::Mat img(H, W, CV_32F);
   for (int iy = 0; iy < H; ++iy)
     for (int ix = 0; ix < W; ++ix) img.at<float>(H - 1 - iy, ix) = layer(ix, iy);
-  writeAtomically(file, [&](const std::filesystem::path& tmp) {
-    if (!cv::imwrite(tmp.string(), img)) throw InvalidInput(file.string() + ": cannot write");
-  });
+  mapping::writeImage(img, file);
 }
 
 Layer readLayerTiff(const std::filesystem::path& file, int W, int H) {

@@ -20,6 +20,7 @@
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
+#include "travex/mapping/Render.hpp"
 #include "travex/planning/Footprint.hpp"
 
 namespace travex::robot {
@@ -757,14 +758,9 @@ void World::save(const fs::path& dir) const {
       terr.at<std::uint8_t>(r, ix) = static_cast<std::uint8_t>(terrain_ids_(ix, iy));
     }
   }
-  auto writePng = [](const fs::path& file, const cv::Mat& m) {
-    writeAtomically(file, [&](const fs::path& tmp) {
-      if (!cv::imwrite(tmp.string(), m)) throw InvalidInput(file.string() + ": cannot write PNG");
-    });
-  };
-  writePng(dir / spec_.color_image, color);
-  writePng(dir / spec_.elevation_image, elev);
-  writePng(dir / spec_.terrain_image, terr);
+  mapping::writeImage(color, dir / spec_.color_image);
+  mapping::writeImage(elev, dir / spec_.elevation_image);
+  mapping::writeImage(terr, dir / spec_.terrain_image);
 
   std::ostringstream y;
   const SensorSpec& se = spec_.robot.sensor;
@@ -844,9 +840,7 @@ void World::writeColorPreview(const fs::path& file) const {
       const Rgb8 c = color(ix, H - 1 - r);
       img.at<cv::Vec3b>(r, ix) = cv::Vec3b(c.b, c.g, c.r);
     }
-  writeAtomically(file, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), img)) throw InvalidInput(file.string() + ": cannot write PNG");
-  });
+  mapping::writeImage(img, file);
 }
 
 void World::writeTraversabilityPreview(const fs::path& file) const {
@@ -872,9 +866,7 @@ void World::writeTraversabilityPreview(const fs::path& file) const {
   if (!spec_.tours.empty())
     for (const Position2& p : spec_.tours.front().points)
       cv::circle(img, toPx(p), std::max(3, 2 * s), cv::Scalar(255, 80, 0), cv::FILLED);
-  writeAtomically(file, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), img)) throw InvalidInput(file.string() + ": cannot write PNG");
-  });
+  mapping::writeImage(img, file);
 }
 
 }  // namespace travex::robot

@@ -1,9 +1,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <string>
 
+#include "core/FileSizeLimit.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/mapping/ColorOctree.hpp"
 
@@ -166,5 +170,45 @@ TEST(ColorOctree, BadFilesThrowInvalidInput) {
     EXPECT_NE(std::string(e.what()).find("garbage.ot"), std::string::npos);
   }
   EXPECT_THROW(ColorOctree(0.0), travex::InvalidConfig);
+  fs::remove_all(dir);
+}
+
+TEST(ColorOctree, AWriteCutShortByAFullDiskIsAnErrorAndLeavesNoFile) {
+  // OctoMap's write(filename) returned true for a file cut short: travex map said "wrote" over a
+  // truncated octomap.ot. Under a file-size limit below the tree's size both writes must fail.
+  const auto dir = tempDir("limit");
+  ColorOctree tree(0.05);
+  tree.insertCloud(floorCloud(), -1.0, false);
+  tree.write(dir / "whole.ot");
+  tree.writeBinary(dir / "whole.bt");
+  const auto size = std::min(fs::file_size(dir / "whole.ot"), fs::file_size(dir / "whole.bt"));
+  ASSERT_GT(size, 64u);
+  const bool ok = travex::test::underFileSizeLimit(size / 2, [&] {
+    bool refused = true;
+    for (const char* name : {"cut.ot", "cut.bt"}) {
+      try {
+        if (std::string(name).find(".ot") != std::string::npos)
+          tree.write(dir / name);
+        else
+          tree.writeBinary(dir / name);
+        std::cerr << name << ": no error\n";
+        refused = false;
+      } catch (const travex::InvalidInput& e) {
+        if (std::string(e.what()).find(name) == std::string::npos) {
+          std::cerr << "message: " << e.what() << "\n";
+          refused = false;
+        }
+      }
+      if (fs::exists(dir / name)) {
+        std::cerr << name << " exists\n";
+        refused = false;
+      }
+    }
+    return refused;
+  });
+  EXPECT_TRUE(ok);
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2u);  // whole.ot and whole.bt, no temporary
   fs::remove_all(dir);
 }

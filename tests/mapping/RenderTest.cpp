@@ -2,8 +2,13 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <iostream>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
+#include "core/FileSizeLimit.hpp"
+#include "travex/core/Error.hpp"
 #include "travex/mapping/Render.hpp"
 
 using travex::GridGeometry;
@@ -125,5 +130,38 @@ TEST(Render, GridRenderingsAndFiles) {
     for (int ix = 0; ix < 6; ++ix) EXPECT_TRUE(isUnknownColour(ri.at<cv::Vec3b>(0, ix))) << ix;
   }
   EXPECT_THROW(writePng(color, dir / "no_such_dir_file.unknownext"), travex::Error);
+  fs::remove_all(dir);
+}
+
+TEST(Render, AnImageCutShortByAFullDiskIsAnErrorAndLeavesNoFile) {
+  // cv::imwrite reported success for a PNG whose last bytes a full disk (or ulimit -f) refused:
+  // travex world left truncated color.png and elevation.png under their final names.
+  const fs::path dir =
+      fs::temp_directory_path() / ("travex-render-limit-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  cv::Mat noise(200, 200, CV_16UC1);
+  cv::randu(noise, 0, 65535);  // incompressible: about 80 kB of PNG
+  writeImage(noise, dir / "whole.png");
+  ASSERT_GT(fs::file_size(dir / "whole.png"), 20000u);
+  const cv::Mat back = cv::imread((dir / "whole.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(back.type(), CV_16UC1);
+  EXPECT_EQ(cv::norm(back, noise, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(travex::test::underFileSizeLimit(10240, [&] {
+    try {
+      writeImage(noise, dir / "cut.png");
+      std::cerr << "no error\n";
+      return false;
+    } catch (const travex::InvalidInput& e) {
+      if (std::string(e.what()).find("cut.png: write failed") == std::string::npos) {
+        std::cerr << "message: " << e.what() << "\n";
+        return false;
+      }
+    }
+    return !fs::exists(dir / "cut.png");
+  }));
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);
   fs::remove_all(dir);
 }

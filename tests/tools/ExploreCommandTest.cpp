@@ -224,3 +224,28 @@ TEST_F(ExploreCommand, AMapTooLargeForMemoryIsRefusedBeforeAnythingIsWritten) {
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_FALSE(fs::exists(out));
 }
+
+TEST_F(ExploreCommand, AFullDiskIsOneLineAndLeavesNoSummaryAndNoTemporaryFile) {
+  // Under a file-size limit (as on a full disk) the outputs fail part-way: exit 2 naming the
+  // file and the reason; an earlier run's summary.json, the mark of complete outputs, is gone
+  // (a re-run replaced some of its files); no temporary file is left. The octree used to be
+  // written truncated with exit 0.
+  const fs::path out = dir_ / "full";
+  fs::create_directories(out);
+  std::ofstream(out / "summary.json") << "{\"seed\": 99, \"finished\": true}\n";
+  const std::string cmd = "ulimit -f 40; '" + std::string(TRAVEX_EXE) + "' explore --world '" +
+                          kTiny.string() + "' --max-time 60 --out '" + out.string() + "' 2> '" +
+                          (dir_ / "err.txt").string() + "' > /dev/null";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream in(dir_ / "err.txt");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string err = text.str();
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("File too large"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}

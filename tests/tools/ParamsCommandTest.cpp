@@ -2,7 +2,11 @@
 // with --json.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -94,4 +98,23 @@ TEST(ParamsCommand, SharedFlagsAreCheckedAndAnExplicitOutRecordsTheParameters) {
     EXPECT_NE(b.err.find(bad[2]), std::string::npos) << b.err;
     EXPECT_EQ(travex::test::lineCount(b.err), 1u) << b.err;
   }
+}
+
+TEST(ParamsCommand, AResultThatCannotReachStdoutIsExitTwo) {
+  namespace fs = std::filesystem;
+  // params and gtsp print their only result on stdout; /dev/full refuses it, and the command
+  // said nothing and exited 0.
+  if (!std::ifstream("/dev/full")) GTEST_SKIP() << "/dev/full is missing";
+  const std::string err =
+      (fs::temp_directory_path() / ("travex-params-full-" + std::to_string(::getpid()) + ".txt"))
+          .string();
+  const std::string cmd = "'" + std::string(TRAVEX_EXE) + "' params > /dev/full 2> '" + err + "'";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream in(err);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "travex params: cannot write to standard output\n");
+  fs::remove(err);
 }

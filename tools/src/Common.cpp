@@ -1,10 +1,12 @@
 #include "Common.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 #include "travex/core/AtomicFile.hpp"
@@ -68,10 +70,25 @@ CLI::Validator unsignedInteger(std::uint64_t min, std::uint64_t max) {
 bool CommonOptions::showProgress() const { return progress || ::isatty(STDERR_FILENO) == 1; }
 
 std::filesystem::path CommonOptions::outDir() const {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  std::filesystem::create_directories(out, ec);
+  fs::create_directories(out, ec);
   if (ec) throw InvalidInput("--out " + out + ": cannot create folder: " + ec.message());
-  return std::filesystem::path(out);
+  // Writable now, not only after hours of work: a probe file is created and removed.
+  {
+    const fs::path probe = fs::path(out) / (".travex-write-probe-" + std::to_string(::getpid()));
+    const TemporaryFileGuard guard(probe);
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    if (fd < 0)
+      throw InvalidInput("--out " + out + ": cannot write there: " + std::strerror(errno));
+    ::close(fd);
+    ::unlink(probe.c_str());
+  }
+  // summary.json, written last, says the folder's outputs are complete; a previous run's no
+  // longer does once this run starts replacing them (an interrupted re-run would leave it
+  // beside a mix of both runs' files).
+  fs::remove(fs::path(out) / "summary.json", ec);
+  return fs::path(out);
 }
 
 void writeJsonFile(const std::filesystem::path& file, const nlohmann::json& j) {

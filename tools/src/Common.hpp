@@ -38,7 +38,9 @@ struct CommonOptions {
   /// Progress is shown when stderr is a terminal or --progress is given.
   [[nodiscard]] bool showProgress() const;
 
-  /// The output folder, created if missing. @throws InvalidInput when it cannot be created.
+  /// The output folder, created if missing and checked writable; a summary.json in it (the mark
+  /// of a complete previous run) is removed, since this run is about to replace the outputs.
+  /// @throws InvalidInput when it cannot be created or written.
   [[nodiscard]] std::filesystem::path outDir() const;
 };
 

@@ -3,15 +3,49 @@
 // (2 = bad usage or input, 1 = internal failure).
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <iostream>
 
 #include "Command.hpp"
+#include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+
+namespace {
+
+/// SIGINT, SIGTERM, SIGHUP: remove the temporary files of writes in progress (their final names
+/// are only ever complete files), then die by the signal as without the handler.
+extern "C" void removeTemporariesAndDie(int sig) {
+  travex::removeTemporaryFilesForSignal();
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void installSignalHandlers() {
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction sa {};
+    sa.sa_handler = removeTemporariesAndDie;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(sig, &sa, nullptr);
+  }
+  // A file-size limit (ulimit -f) then fails the write (EFBIG), which is reported and cleaned
+  // up like a full disk, instead of killing the process with a half-written temporary file.
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
+/// Everything a command printed reached stdout (gtsp and params print their only result there).
+bool stdoutWritten() {
+  std::cout.flush();
+  return static_cast<bool>(std::cout) && std::fflush(stdout) == 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using travex::tools::Command;
+  installSignalHandlers();
   CLI::App app{
       "travex: a legged robot explores unknown terrain and learns, while it explores, a map of "
       "the\n"
@@ -55,7 +89,12 @@ int main(int argc, char** argv) {
   for (auto& [sub, cmd] : subs) {
     if (!sub->parsed()) continue;
     try {
-      return cmd->run();
+      const int code = cmd->run();
+      if (!stdoutWritten()) {
+        std::cerr << "travex " << cmd->name() << ": cannot write to standard output\n";
+        return 2;
+      }
+      return code;
     } catch (const travex::InvalidInput& e) {
       std::cerr << "travex " << cmd->name() << ": " << e.what() << "\n";
       return 2;

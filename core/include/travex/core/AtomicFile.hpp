@@ -1,10 +1,19 @@
 #pragma once
 // Atomic output: every file is written to a temporary name in its destination folder and renamed
-// into place only when complete, so a failure never leaves a half-written output.
+// into place only when complete, so a failure never leaves a half-written output. The temporary
+// names of writes in progress are registered, so that a signal handler can remove them
+// (removeTemporaryFilesForSignal) before the process dies.
 
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <ostream>
 #include <random>
 #include <string>
 #include <system_error>
@@ -15,9 +24,62 @@ namespace travex {
 
 namespace fs = std::filesystem;
 
+namespace detail {
+
+/// One registered temporary file: `ready` is set after `path` is complete and cleared before the
+/// slot is given back (`claimed`), so a signal handler reads only whole paths.
+inline constexpr std::size_t kTemporaryPathBytes = 4096;
+struct TemporaryFileSlot {
+  std::atomic<bool> claimed{false};
+  std::atomic<bool> ready{false};
+  std::array<char, kTemporaryPathBytes> path{};
+};
+inline constexpr std::size_t kTemporaryFileSlots = 128;
+inline std::array<TemporaryFileSlot, kTemporaryFileSlots> g_temporary_files{};
+
+}  // namespace detail
+
+/// Registers a temporary file for removal by removeTemporaryFilesForSignal() while alive. A path
+/// too long for a slot, or more than 128 at once (threads writing in parallel), is not
+/// registered: its removal on a signal is best effort.
+class TemporaryFileGuard {
+ public:
+  explicit TemporaryFileGuard(const fs::path& path) {
+    const std::string s = path.string();
+    if (s.size() + 1 > detail::kTemporaryPathBytes) return;
+    for (std::size_t i = 0; i < detail::kTemporaryFileSlots; ++i) {
+      auto& slot = detail::g_temporary_files[i];
+      bool expected = false;
+      if (!slot.claimed.compare_exchange_strong(expected, true)) continue;
+      std::memcpy(slot.path.data(), s.c_str(), s.size() + 1);
+      slot.ready.store(true);
+      slot_ = static_cast<int>(i);
+      return;
+    }
+  }
+  ~TemporaryFileGuard() {
+    if (slot_ < 0) return;
+    auto& slot = detail::g_temporary_files[static_cast<std::size_t>(slot_)];
+    slot.ready.store(false);
+    slot.claimed.store(false);
+  }
+  TemporaryFileGuard(const TemporaryFileGuard&) = delete;
+  TemporaryFileGuard& operator=(const TemporaryFileGuard&) = delete;
+
+ private:
+  int slot_ = -1;
+};
+
+/// Removes every registered temporary file. Async-signal-safe (atomic loads and unlink only):
+/// for a SIGINT/SIGTERM handler that then lets the signal end the process.
+inline void removeTemporaryFilesForSignal() noexcept {
+  for (auto& slot : detail::g_temporary_files)
+    if (slot.ready.load()) ::unlink(slot.path.data());
+}
+
 /// Writes `target` atomically. `writer` receives a temporary path in the same folder with the
-/// same extension (so writers that choose a format by extension, like cv::imwrite or GDAL, work)
-/// and must create that file; on success it is renamed to `target`, on any exception it is removed.
+/// same extension (so writers that choose a format by extension, like GDAL, work) and must
+/// create that file; on success it is renamed to `target`, on any exception it is removed.
 /// @throws InvalidInput when the folder cannot be created or the rename fails.
 inline void writeAtomically(const fs::path& target,
                             const std::function<void(const fs::path& tmp)>& writer) {
@@ -29,6 +91,7 @@ inline void writeAtomically(const fs::path& target,
   const fs::path tmp =
       target.parent_path() / ("." + target.stem().string() + ".tmp" +
                               std::to_string(gen() % 1000000) + target.extension().string());
+  const TemporaryFileGuard guard(tmp);
   try {
     writer(tmp);
   } catch (...) {
@@ -43,14 +106,33 @@ inline void writeAtomically(const fs::path& target,
   }
 }
 
-/// Writes text (or bytes) to `target` atomically.
-inline void writeTextAtomically(const fs::path& target, const std::string& content) {
+/// Writes `target` atomically through a stream: `writer` fills it, then the file is closed and
+/// checked, so a full disk or a file-size limit (whose errors a stream reports only on its
+/// final flush) is an error naming `target` and the system's reason, never a truncated file.
+/// @throws InvalidInput as writeAtomically, and when the stream fails.
+inline void writeStreamAtomically(const fs::path& target,
+                                  const std::function<void(std::ostream& out)>& writer) {
   writeAtomically(target, [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InvalidInput(target.string() + ": cannot open for writing");
-    out << content;
+    if (!out)
+      throw InvalidInput(target.string() + ": cannot open for writing: " + std::strerror(errno));
+    errno = 0;
+    writer(out);
+    out.flush();
+    const int flush_errno = errno;
     out.close();
-    if (!out) throw InvalidInput(target.string() + ": write failed");
+    if (!out) {
+      const int e = errno != 0 ? errno : flush_errno;
+      throw InvalidInput(target.string() + ": write failed" +
+                         (e != 0 ? std::string(": ") + std::strerror(e) : std::string()));
+    }
+  });
+}
+
+/// Writes text (or bytes) to `target` atomically.
+inline void writeTextAtomically(const fs::path& target, const std::string& content) {
+  writeStreamAtomically(target, [&](std::ostream& out) {
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
   });
 }
 

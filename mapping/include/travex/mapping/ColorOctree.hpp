@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <iosfwd>
 #include <memory>
 #include <optional>
 
@@ -44,6 +45,9 @@ class ColorOctree {
   void write(const std::filesystem::path& ot_file) const;
   /// Writes the occupancy-only binary tree (.bt) atomically. @throws InvalidInput.
   void writeBinary(const std::filesystem::path& bt_file) const;
+  /// The same binary octree (occupancy only) into a stream.
+  /// @return false when OctoMap reports a failure
+  bool writeBinary(std::ostream& out) const;
   /// Reads a .ot (ColorOcTree, or OcTree converted to max-likelihood occupancy) or a .bt file
   /// (any id, e.g. "ColorOcTree" or "OcTree": occupancy only).
   /// @throws InvalidInput naming the file when it is missing, corrupt or of another tree type.

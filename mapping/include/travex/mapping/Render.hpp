@@ -35,6 +35,12 @@ inline const std::pair<float, float> kAutoRange{std::numeric_limits<float>::quie
 
 /// Nearest-neighbour enlargement: each pixel becomes scale × scale pixels (a copy for scale ≤ 1).
 [[nodiscard]] cv::Mat upscale(const cv::Mat& image, int scale);
+/// Writes an image atomically in the format of `file`'s extension (.png, .tif, … as OpenCV
+/// encodes them; 16-bit and float images where the format holds them). It is encoded in memory
+/// and written through writeStreamAtomically, so a full disk or a file-size limit is an error
+/// naming the file, never a truncated image that OpenCV reported written.
+/// @throws InvalidInput when the image cannot be encoded or the file cannot be written.
+void writeImage(const cv::Mat& image, const std::filesystem::path& file);
 /// Writes a BGR image as PNG atomically, each cell enlarged to scale × scale pixels.
 /// @throws InvalidInput when the file cannot be written.
 void writePng(const cv::Mat& bgr, const std::filesystem::path& png, int scale = 1);
