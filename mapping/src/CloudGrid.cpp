@@ -1,7 +1,7 @@
 #include "travex/mapping/CloudGrid.hpp"
 
 #include <cmath>
-#include <sstream>
+#include <limits>
 
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
@@ -13,13 +13,15 @@ namespace travex::mapping {
 
 namespace fs = std::filesystem;
 
-namespace {}  // namespace
-
 GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& params,
                          const CloudGridOptions& options) {
   const double res = options.cell_size;
   if (!(res > 0.0) || !std::isfinite(res))
     throw InvalidConfig("--resolution: the cell size must be a positive number of metres");
+  if (options.noise_model != "auto" && options.noise_model != "depth" &&
+      options.noise_model != "constant")
+    throw InvalidConfig("--noise-model: expected auto, depth or constant, got '" +
+                        options.noise_model + "'");
   if (paths.empty()) throw InvalidInput("no input cloud given");
   perception::CloudInputs::Options in;
   in.cell_size = res;
@@ -27,26 +29,29 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
   in.scan_period = 2.0 * params.get("scanning_duration") + 1.0;  // as `travex map`
   in.filter = perception::FrameFilter::Options::fromParameters(params);
   in.filter.max_range = options.max_range;
-  in.pose = options.pose;
-  in.sensor_origin = options.sensor_origin;
-  perception::CloudInputs inputs(paths, in);
-
-  // The output frame: p_out = T·(p + lo_in) − lo_out.
-  const Eigen::Vector3d lo_in = inputs.localOrigin();
-  const Eigen::Vector3d lo_out = options.output_origin ? *options.output_origin : lo_in;
-  Eigen::Affine3d T_out_in = Eigen::Affine3d::Identity();
-  if (options.transform) T_out_in = *options.transform;
-  T_out_in = Eigen::Translation3d(-lo_out) * T_out_in * Eigen::Translation3d(lo_in);
-  const bool moved = options.transform.has_value() || (lo_out - lo_in).norm() > 0.0;
-
-  // Grid geometry: the transformed bounding box of the inputs, cropped, on the lattice.
-  const Eigen::AlignedBox3d& b = inputs.bounds();
-  Eigen::AlignedBox2d xy;
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d corner =
-        T_out_in * b.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k));
-    xy.extend(corner.head<2>());
+  // The output frame is reached inside CloudInputs, before the crops, the voxel grid, the
+  // outlier removal and the noise model, exactly where `travex map` applies its --pose: so a
+  // cloud gridded under T_out_map·T_map_sensor is the map of `travex map --pose` with that pose
+  // (docs/decisions/evaluation.md). Moving the finished points afterwards would voxelise them on
+  // a rotated lattice and take their height variance along the wrong axis.
+  in.pose = options.T_map_sensor;
+  in.transform = options.T_out_map;
+  if (options.sensor_origin)
+    in.sensor_origin = options.T_out_map ? Position3(*options.T_out_map * *options.sensor_origin)
+                                         : *options.sensor_origin;
+  in.local_origin = options.output_origin;
+  if (options.bounds) {  // as `travex map --bounds`: a crop of the points, z open
+    const double inf = std::numeric_limits<double>::infinity();
+    in.filter.bounds = Eigen::AlignedBox3d(
+        Eigen::Vector3d(options.bounds->min().x(), options.bounds->min().y(), -inf),
+        Eigen::Vector3d(options.bounds->max().x(), options.bounds->max().y(), inf));
   }
+  perception::CloudInputs inputs(paths, in);
+  const Eigen::Vector3d& lo_out = inputs.localOrigin();
+
+  // Grid geometry: the inputs' bounds in the (shifted) output frame, cropped, on the lattice.
+  const Eigen::AlignedBox3d& b = inputs.bounds();
+  Eigen::AlignedBox2d xy(b.min().head<2>(), b.max().head<2>());
   if (options.bounds) {
     const Eigen::AlignedBox2d data = xy;
     xy = xy.intersection(*options.bounds);
@@ -73,12 +78,13 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
   g.width = static_cast<int>(w);
   g.height = static_cast<int>(h);
 
-  // Second pass: the same noise models and elevation filter as `travex map`.
+  // Second pass: the same noise models and elevation filter as `travex map`, on the frames as
+  // CloudInputs delivers them (already in the output frame, T_frame_sensor = T_out_sensor).
   const perception::DepthNoiseModel depth_model;
   const perception::ConstantVarianceModel scan_model =
       perception::ConstantVarianceModel::fromParameters(params);
   Mapper mapper(g, params, /*with_octree=*/false);
-  GriddedClouds out{mapper.grid(), lo_out, inputs.records(), 0, 0};
+  GriddedClouds out{mapper.grid(), lo_out, inputs.records(), 0, 0, ""};
   const double ray_range = options.max_range > 0.0 ? options.max_range : -1.0;
   inputs.forEachFrame([&](perception::FilteredFrame& frame, const perception::FrameInfo& info) {
     out.points_used += frame.used;
@@ -87,13 +93,13 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
         options.noise_model == "depth" || (options.noise_model == "auto" && info.organized);
     const perception::NoiseModel& model =
         depth ? static_cast<const perception::NoiseModel&>(depth_model) : scan_model;
+    const std::string name = depth ? "depth" : "constant";
+    if (out.noise_model.empty())
+      out.noise_model = name;
+    else if (out.noise_model != name)
+      out.noise_model = "mixed";
     const std::vector<float> variances =
         perception::heightVariances(frame.cloud, frame.cloud.T_frame_sensor, model);
-    if (moved) {
-      for (auto& p : frame.cloud.points) p = T_out_in * p;
-      frame.cloud.sensor_origin = T_out_in * frame.cloud.sensor_origin;
-      frame.cloud.T_frame_sensor = T_out_in * frame.cloud.T_frame_sensor;
-    }
     out.points_in_grid += mapper.integrate(frame.cloud, variances, ray_range, info.global_scan);
   });
   if (out.points_in_grid == 0)

@@ -81,7 +81,8 @@ CloudInputs::CloudInputs(std::vector<std::filesystem::path> paths, Options optio
     throw InvalidInput(paths_.front().string() +
                        (paths_.size() > 1 ? " and the other inputs" : "") +
                        ": no point survives the range and field-of-view crops");
-  local_origin_ = chooseLocalOrigin(first_box, all_box, options_.cell_size);
+  local_origin_ = options_.local_origin ? *options_.local_origin
+                                        : chooseLocalOrigin(first_box, all_box, options_.cell_size);
   bounds_ = Eigen::AlignedBox3d(all_box.min() - local_origin_, all_box.max() - local_origin_);
   origin_bounds_ =
       Eigen::AlignedBox3d(origins.min() - local_origin_, origins.max() - local_origin_);
@@ -92,8 +93,10 @@ Eigen::AlignedBox3d CloudInputs::unshiftedBounds() const {
 }
 
 Eigen::Affine3d CloudInputs::mapFromFrame(const ColoredCloud& chunk) const {
-  if (!options_.pose) return Eigen::Affine3d::Identity();
-  return *options_.pose * chunk.T_frame_sensor.inverse(Eigen::Affine);
+  Eigen::Affine3d T_map_frame = Eigen::Affine3d::Identity();
+  if (options_.pose) T_map_frame = *options_.pose * chunk.T_frame_sensor.inverse(Eigen::Affine);
+  if (options_.transform) T_map_frame = *options_.transform * T_map_frame;
+  return T_map_frame;
 }
 
 RejectCounts CloudInputs::forEachFrame(

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "TestFiles.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/perception/CloudInputs.hpp"
@@ -97,6 +99,53 @@ TEST(CloudInputs, PoseReplacesTheFilesOwnPose) {
   // Optical depth 1.83–5.36 m becomes map x 2.83–6.36 m.
   EXPECT_NEAR(in.bounds().min().x(), 2.83, 0.01);
   EXPECT_NEAR(in.bounds().max().x(), 6.36, 0.01);
+}
+
+// A further transform (evaluate --transform) follows the pose and comes before every crop: the
+// delivered frame, its sensor pose, the bounds and a box crop are all in the output frame, and a
+// given local origin replaces cli.md's choice.
+TEST(CloudInputs, ATransformFollowsThePoseAndPrecedesTheCrops) {
+  const std::string office = sharedData("/pcl_rgbd/office1.pcd");
+  TRAVEX_REQUIRE_FILE(office);
+  const ColoredCloud file = readCloud(office);
+  Eigen::Affine3d pose = Eigen::Affine3d::Identity();
+  pose.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // optical → z-up
+  pose.translation() = Eigen::Vector3d(1, 2, 1.5);
+  const Eigen::Affine3d T_out_map =
+      Eigen::Translation3d(20000.0, -3.0, 0.5) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY());
+  const Eigen::Vector3d lo(20000.0, 0.0, 0.0);
+  CloudInputs::Options o;
+  o.pose = pose;
+  o.transform = T_out_map;
+  o.local_origin = lo;  // 2·10⁴ m would be shifted by the first input's centre otherwise
+  const double inf = std::numeric_limits<double>::infinity();
+  o.filter.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-inf, -inf, 1.0),
+                                        Eigen::Vector3d(inf, inf, inf));  // output z ≥ 1 m
+  CloudInputs in({office}, o);
+  EXPECT_TRUE(in.localOrigin().isApprox(lo));
+  const Collected c = collect(in);
+  ASSERT_EQ(c.frames.size(), 1u);
+  const ColoredCloud& m = c.frames[0].cloud;
+  std::size_t k = 0, above = 0;
+  for (std::size_t i = 0; i < file.size(); ++i) {
+    if (!file.points[i].allFinite()) continue;
+    const Eigen::Vector3d raw = file.T_frame_sensor.inverse(Eigen::Affine) * file.points[i];
+    const Eigen::Vector3d expected = T_out_map * (pose * raw) - lo;
+    if (expected.z() < 1.0) continue;
+    ++above;
+    ASSERT_LT(k, m.size());
+    ASSERT_TRUE(m.points[k].isApprox(expected, 1e-9)) << i;
+    ++k;
+  }
+  EXPECT_EQ(m.size(), above);
+  EXPECT_GT(above, 1000u);
+  EXPECT_LT(above, 254456u);  // the crop, in the output frame, took some
+  Eigen::Affine3d T_out_sensor = T_out_map * pose;
+  T_out_sensor.translation() -= lo;
+  EXPECT_TRUE(m.T_frame_sensor.isApprox(T_out_sensor, 1e-12));
+  EXPECT_TRUE(m.sensor_origin.isApprox(T_out_sensor.translation(), 1e-9));
+  // The first pass ignores the box crop: its bounds hold every point, in the output frame.
+  EXPECT_LT(in.bounds().min().z(), 1.0);
 }
 
 TEST(CloudInputs, RereadingGivesWhatTheCacheGives) {

@@ -1,5 +1,6 @@
 // travex evaluate end to end: a tiny exploration's map against its world, a real cloud against
-// itself shifted by a known transform, and bad input.
+// itself shifted by a known transform, real frames against themselves under pitched poses (the
+// reference gridded exactly as `travex map` grids it), and bad input.
 
 #include <gtest/gtest.h>
 
@@ -20,6 +21,9 @@ const fs::path kTiny = fs::path(TRAVEX_SOURCE_DIR) / "datasets" / "worlds" / "ti
 const std::string kCloud = std::string(TRAVEX_SHARED_DATA) + "/pcl_rgbd/colored_cloud.pcd";
 const std::string kMilk =
     std::string(TRAVEX_SHARED_DATA) + "/pcl_rgbd/milk_cartoon_all_small_clorox.pcd";
+
+const std::string kBag =
+    std::string(TRAVEX_SHARED_DATA) + "/realsense_bag/single_depth_color_640x480.bag";
 
 json readJson(const fs::path& p) { return json::parse(test::slurp(p)); }
 
@@ -123,8 +127,7 @@ TEST(EvaluateCommand, ARealFrameAgainstItselfRaisedGivesTheRaiseAsBias) {
   if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
   test::TempDir tmp;
   // Optical frame → z-up map 1 m high (as MapCommandTest); the reference gets the same pose
-  // through --transform, then 0.05 m higher. The depth noise model sees the reference in its
-  // own (camera) frame, so the two are not identical: the raise shows as the difference of biases.
+  // through --transform, so it is gridded as the map was; then 0.05 m higher.
   const std::string pose = "0,0,1,0.5,-0.5,0.5,-0.5", raised = "0,0,1.05,0.5,-0.5,0.5,-0.5";
   const std::string map = tmp.file("map");
   auto r = runTravex({"map", kMilk, "--pose", pose, "--out", map});
@@ -137,11 +140,82 @@ TEST(EvaluateCommand, ARealFrameAgainstItselfRaisedGivesTheRaiseAsBias) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json a = readJson(tmp.path() / "a" / "summary.json");
   const json b = readJson(tmp.path() / "b" / "summary.json");
-  EXPECT_LT(a["elevation_error"]["rmse"].get<double>(), 0.02);
+  EXPECT_LT(a["elevation_error"]["rmse"].get<double>(), 1e-6);
   EXPECT_GT(a["elevation_error"]["cells"].get<int>(), 500);
-  EXPECT_NEAR(
-      b["elevation_error"]["mean"].get<double>() - a["elevation_error"]["mean"].get<double>(),
-      -0.05, 1e-4);
+  EXPECT_NEAR(b["elevation_error"]["mean"].get<double>(), -0.05, 1e-5);
+  EXPECT_NEAR(b["elevation_error"]["rmse"].get<double>(), 0.05, 1e-5);
+}
+
+/// Maps `cloud` under `pose` (with `map_flags`), evaluates the map against the same cloud
+/// under the same pose as --transform (with `evaluate_flags`); returns both summaries and
+/// evaluate's stderr.
+struct SelfComparison {
+  json map, evaluation;
+  std::string err;
+};
+SelfComparison compareWithItself(const test::TempDir& tmp, const std::string& name,
+                                 const std::string& cloud, const std::string& pose,
+                                 const std::vector<std::string>& map_flags = {},
+                                 const std::vector<std::string>& evaluate_flags = {}) {
+  const std::string map = tmp.file(name + "-map"), ev = tmp.file(name + "-evaluate");
+  std::vector<std::string> args = {"map", cloud, "--pose", pose, "--out", map};
+  args.insert(args.end(), map_flags.begin(), map_flags.end());
+  auto r = runTravex(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  args = {"evaluate", "--map", map, "--reference", cloud, "--transform", pose, "--out", ev};
+  args.insert(args.end(), evaluate_flags.begin(), evaluate_flags.end());
+  r = runTravex(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  if (r.code != 0) return {};
+  return {readJson(fs::path(map) / "summary.json"), readJson(fs::path(ev) / "summary.json"), r.err};
+}
+
+/// The map and the reference are the same cells with the same values.
+void expectIdentical(const SelfComparison& c, const std::string& what) {
+  ASSERT_FALSE(c.evaluation.is_null()) << what;
+  const json& e = c.evaluation["elevation_error"];
+  EXPECT_LT(e["rmse"].get<double>(), 1e-6) << what;
+  EXPECT_LT(e["max_abs"].get<double>(), 1e-6) << what;
+  EXPECT_LT(c.evaluation["color_error_mean"].get<double>(), 1e-6) << what;
+  EXPECT_EQ(c.evaluation["footprint_cells"], c.map["cells_known"]) << what;
+  EXPECT_EQ(c.evaluation["overlap_cells"], c.map["cells_known"]) << what;
+  EXPECT_GT(c.map["cells_known"].get<int>(), 200) << what;
+}
+
+// cli.md: the reference is gridded "with the same rules as map". Under a pose that pitches or
+// rolls the camera, the reference was voxelised before --transform rotated it and its depth
+// noise taken along the camera's axis: 7.2 mm RMSE (max 0.19 m, 979 of 996 cells) for README's
+// pose, 9.7 mm for 90° about x, before the transform reached the points where map's pose does.
+TEST(EvaluateCommand, ARealFrameUnderAPitchedPoseAgainstItselfIsExact) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  test::TempDir tmp;
+  const std::string readme = "0,0,1,0.326505576,-0.627211375,0.627211375,-0.326505576";
+  const std::string about_x = "0,0,0,0.7071067811865476,0.7071067811865476,0,0";
+  const std::string yaw45 = "0,0,1,0.9238795325112867,0,0,0.3826834323650898";
+  expectIdentical(compareWithItself(tmp, "readme", kMilk, readme), "README's pose");
+  expectIdentical(compareWithItself(tmp, "x", kMilk, about_x), "90 degrees about x");
+  expectIdentical(compareWithItself(tmp, "yaw", kMilk, yaw45), "45 degrees of yaw");
+  // --noise-model as map's: a constant-noise map equals its constant-noise reference; against
+  // the default (depth for an organised frame) it differs, and evaluate says why.
+  const SelfComparison constant = compareWithItself(
+      tmp, "constant", kMilk, readme, {"--noise-model", "constant"}, {"--noise-model", "constant"});
+  expectIdentical(constant, "--noise-model constant");
+  EXPECT_EQ(constant.evaluation["reference_noise_model"], "constant");
+  const SelfComparison mixed =
+      compareWithItself(tmp, "mixed", kMilk, readme, {"--noise-model", "constant"});
+  ASSERT_FALSE(mixed.evaluation.is_null());
+  EXPECT_EQ(mixed.evaluation["reference_noise_model"], "depth");
+  EXPECT_GT(mixed.evaluation["elevation_error"]["rmse"].get<double>(), 1e-4);
+  EXPECT_NE(mixed.err.find("--noise-model constant"), std::string::npos) << mixed.err;
+}
+
+TEST(EvaluateCommand, ARealSenseFrameUnderARotatedPoseAgainstItselfIsExact) {
+  if (!fs::exists(kBag)) GTEST_SKIP() << "test data missing: " << kBag;
+  test::TempDir tmp;
+  // 90° about x: 12 mm RMSE before the fix.
+  expectIdentical(
+      compareWithItself(tmp, "bag", kBag, "0,0,0,0.7071067811865476,0.7071067811865476,0,0"),
+      "the D435 frame, 90 degrees about x");
 }
 
 TEST(EvaluateCommand, BadInputIsExitTwoWithOneLine) {
@@ -162,6 +236,12 @@ TEST(EvaluateCommand, BadInputIsExitTwoWithOneLine) {
       {{"evaluate", "--map", tmp.path().string(), "--reference", kCloud, "--transform", "1,2,3",
         "--out", out},
        "--transform"},
+      {{"evaluate", "--map", tmp.path().string(), "--reference", kCloud, "--noise-model",
+        "gaussian", "--out", out},
+       "--noise-model"},
+      {{"evaluate", "--map", tmp.path().string(), "--world", kTiny.string(), "--noise-model",
+        "depth", "--out", out},
+       "--noise-model"},
   };
   for (const auto& c : cases) {
     const auto r = runTravex(c.args);

@@ -117,6 +117,35 @@ TEST(WorldCommand, AWorldFromARealRgbdFrameLoadsAndIsExplored) {
   expectValidWorld(tmp.path() / "world");
 }
 
+// world --from grids as `travex map` does, --bounds included (a crop of the points, not only of
+// the grid): under the same pose and crop, the world's measured cells are the map's, up to half
+// the elevation PNG's step (elevation_scale). Before, points outside the crop in its edge cells
+// were fused too (2 mm RMSE, 47 mm at worst, colour 0.5 off in this case).
+TEST(WorldCommand, AWorldIsGriddedAsTheMapUnderTheSamePoseAndCrop) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  test::TempDir tmp;
+  const fs::path rules = tmp.path() / "rules.yaml";
+  test::writeFile(rules, std::string(kGaitsRobot) + kTerrains);
+  const std::string crop = "0.52,-0.93,1.93,0.91";
+  const std::string map = tmp.file("map"), world = tmp.file("world"), ev = tmp.file("evaluate");
+  auto r = runTravex({"map", kMilk, "--pose", kMilkPose, "--bounds", crop, "--out", map});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = runTravex({"world", "--from", kMilk, "--pose", kMilkPose, "--bounds", crop, "--terrain-rules",
+                 rules.string(), "--out", world});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = runTravex({"evaluate", "--map", map, "--world", world, "--out", ev});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json m = readJson(fs::path(map) / "summary.json");
+  const json w = readJson(fs::path(world) / "summary.json");
+  const json e = readJson(fs::path(ev) / "summary.json");
+  EXPECT_EQ(w["cells_measured"], m["cells_known"]);
+  EXPECT_EQ(w["noise_model"], m["noise_model"]);
+  EXPECT_GT(e["elevation_error"]["cells"].get<int>(), 500);
+  const double step = w["elevation_scale"].get<double>();
+  EXPECT_LE(e["elevation_error"]["max_abs"].get<double>(), 0.5 * step + 1e-6);
+  EXPECT_LT(e["color_error_mean"].get<double>(), 0.01);
+}
+
 TEST(WorldCommand, AWorldFromAnE57ScanLoadsAndIsExplored) {
   if (!fs::exists(kCube)) GTEST_SKIP() << "test data missing: " << kCube;
   test::TempDir tmp;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -60,6 +61,11 @@ class EvaluateCommand : public Command {
                    "needs --world");
     app.add_option("--transform", transform_,
                    "reference → map frame x,y,z,qw,qx,qy,qz, applied after the clouds' own poses");
+    app.add_option("--noise-model", noise_model_,
+                   "height noise of the reference clouds, as travex map --noise-model: auto "
+                   "(organized frames: depth camera D435, others: constant scan_variance), "
+                   "depth, constant")
+        ->check(CLI::IsMember({"auto", "depth", "constant"}));
     opts_.add(app, "out/evaluate", false);
   }
 
@@ -72,11 +78,14 @@ class EvaluateCommand : public Command {
       throw InvalidConfig("--model: needs --world (the true costs come from the world)");
     if (transform_ && !world_.empty())
       throw InvalidConfig("--transform: applies to --reference clouds only");
+    if (noise_model_ && !world_.empty())
+      throw InvalidConfig("--noise-model: applies to --reference clouds only");
     std::optional<Eigen::Affine3d> transform;
     if (transform_) transform = parsePoseFlag(*transform_, "--transform");
 
     // 2. Inputs: the map, then the reference (world or clouds).
-    const mapping::LoadedGrid grid = mapping::loadGrid(gridFolder(map_));
+    const fs::path grid_folder = gridFolder(map_);
+    const mapping::LoadedGrid grid = mapping::loadGrid(grid_folder);
     mapping::MapLayers map = mapping::MapLayers::fromLoaded(grid);
     json head{{"map", map_}};
     robot::MapEvaluation evaluation;
@@ -103,7 +112,8 @@ class EvaluateCommand : public Command {
       params.set("cell_size", grid.geometry.resolution, "--map grid resolution");
       mapping::CloudGridOptions o;
       o.cell_size = grid.geometry.resolution;
-      o.transform = transform;
+      o.T_out_map = transform;
+      if (noise_model_) o.noise_model = *noise_model_;
       o.output_origin = grid.local_origin;
       o.lattice_origin = grid.geometry.origin;  // the reference on the map's own cells
       o.progress = opts_.showProgress();
@@ -124,7 +134,9 @@ class EvaluateCommand : public Command {
       head["reference"] = references_;
       head["reference_points_in"] = ref.records;
       head["reference_points_used"] = ref.points_used;
+      head["reference_noise_model"] = ref.noise_model;
       if (transform_) head["transform"] = *transform_;
+      noteNoiseModel(grid_folder, ref.noise_model);
     }
 
     // 3. Outputs: PNG error maps, then summary.json.
@@ -149,6 +161,28 @@ class EvaluateCommand : public Command {
   }
 
  private:
+  /// A map made with another noise model than the reference's weights its points differently,
+  /// so the two differ even on the same cloud: says so on stderr when the map's summary.json
+  /// (beside its grid/) records the one `travex map` used.
+  void noteNoiseModel(const fs::path& grid_folder, const std::string& reference_model) const {
+    std::error_code ec;
+    const fs::path grid_dir = fs::canonical(grid_folder, ec);  // `--map .` inside grid/, too
+    if (ec) return;
+    const fs::path summary = grid_dir.parent_path() / "summary.json";
+    if (!fs::is_regular_file(summary, ec)) return;
+    std::ifstream f(summary);
+    const json j = json::parse(f, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_object() || !j.contains("noise_model") || !j["noise_model"].is_string()) return;
+    const std::string map_model = j["noise_model"].get<std::string>();
+    if (map_model == reference_model) return;
+    std::cerr << "travex evaluate: note: the map was made with the " << map_model
+              << " noise model, the reference is gridded with the " << reference_model
+              << " one (--noise-model " << (noise_model_ ? *noise_model_ : "auto") << ")";
+    if (map_model == "depth" || map_model == "constant")
+      std::cerr << "; give --noise-model " << map_model << " to grid it as the map";
+    std::cerr << "\n";
+  }
+
   static Eigen::Vector2d worldLocalOrigin(const robot::World& w) {
     const YAML::Node& e = w.spec().extra;
     if (e && e.IsMap() && e["local_origin"] && e["local_origin"].IsSequence() &&
@@ -166,7 +200,7 @@ class EvaluateCommand : public Command {
 
   std::string map_, world_;
   std::vector<std::string> references_;
-  std::optional<std::string> model_, transform_;
+  std::optional<std::string> model_, transform_, noise_model_;
   CommonOptions opts_;
 };
 

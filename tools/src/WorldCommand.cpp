@@ -54,6 +54,10 @@ class WorldCommand : public Command {
                    "ray-casting origin x,y,z [m] (map frame, in the inputs' own coordinates, "
                    "before any local-origin shift)");
     app.add_option("--max-range", max_range_, "drop points farther than this from the sensor [m]");
+    app.add_option("--noise-model", noise_model_,
+                   "height noise: auto (organized frames: depth camera D435, others: constant "
+                   "scan_variance), depth, constant (as travex map --noise-model)")
+        ->check(CLI::IsMember({"auto", "depth", "constant"}));
     app.add_option("--name", world_name_, "world name in world.yaml (default: the --out folder's)");
     app.add_option("--fill-distance", fill_distance_,
                    "reach of the hole interpolation [m] (default 0.15; 0 = no filling): a hole "
@@ -81,7 +85,8 @@ class WorldCommand : public Command {
     o.cell_size = params.get("cell_size");
     o.max_cells = max_cells_;
     o.progress = opts_.showProgress();
-    if (pose_) o.pose = parsePoseFlag(*pose_, "--pose");
+    o.noise_model = noise_model_;
+    if (pose_) o.T_map_sensor = parsePoseFlag(*pose_, "--pose");
     if (sensor_origin_) {
       const auto v = parseNumberList(*sensor_origin_, 3, "--sensor-origin");
       o.sensor_origin = Position3(v[0], v[1], v[2]);
@@ -139,6 +144,7 @@ class WorldCommand : public Command {
     j["cells_filled"] = rep.cells_filled;
     j["cells_obstacle"] = rep.cells_obstacle;
     j["cells_colorless"] = rep.cells_colorless;
+    j["noise_model"] = gridded.noise_model;
     j["fill_distance"] = fill_distance_;
     j["terrains"] = terrains;
     j["elevation_scale"] = rep.elevation_scale;
@@ -158,6 +164,7 @@ class WorldCommand : public Command {
  private:
   std::vector<std::string> inputs_;
   std::string rules_, world_name_;
+  std::string noise_model_ = "auto";
   std::optional<double> resolution_, max_range_;
   std::optional<std::string> bounds_, pose_, sensor_origin_;
   double fill_distance_ = 0.15;

@@ -31,12 +31,21 @@ class CloudInputs {
     /// `--pose`: T_map_sensor, replacing each input's own pose (PCD VIEWPOINT, PTX/E57 scan
     /// pose): points map as T_map_sensor·T_frame_sensor⁻¹·p. None: the inputs' own frames.
     std::optional<Eigen::Affine3d> pose;
+    /// A further rigid transform T_out_map of the map frame into an output frame (`evaluate
+    /// --transform`), applied with the pose, before the crops, the voxel grid and the outlier
+    /// removal: points map as T_out_map·T_map_frame·p, so the output frame is the map frame
+    /// for everything below (sensor_origin, filter.bounds, bounds(), the delivered frames).
+    /// None: the identity.
+    std::optional<Eigen::Affine3d> transform;
     /// `--sensor-origin` [m], unshifted map frame: the ray-casting origin of every frame.
     std::optional<Position3> sensor_origin;
     /// Crops, voxel grid and outlier removal of the second pass. `bounds` is in the shifted map
     /// frame. The first pass applies only the range, depth and field-of-view crops.
     FrameFilter::Options filter;
     double cell_size = 0.05;  ///< [m] the local origin is rounded to it
+    /// [m] the local origin to subtract (another map's, to share its frame), unshifted map
+    /// frame; none: chosen by cli.md's rule (LocalOrigin.hpp).
+    std::optional<Eigen::Vector3d> local_origin;
     /// [s] when no input carries time stamps, scan k is stamped k·scan_period so that separate
     /// scans are separate in time (the elevation filter's same-scan rules); 0 = keep stamps.
     double scan_period = 0.0;
@@ -81,7 +90,8 @@ class CloudInputs {
       const std::function<void(FilteredFrame& frame, const FrameInfo& info)>& fn);
 
  private:
-  /// T_map_frame of a chunk (identity without --pose).
+  /// T_map_frame of a chunk: T_out_map·T_map_sensor·T_frame_sensor⁻¹ (identity without --pose
+  /// and transform).
   [[nodiscard]] Eigen::Affine3d mapFromFrame(const ColoredCloud& chunk) const;
 
   std::vector<std::filesystem::path> paths_;
