@@ -1,15 +1,24 @@
 // travex experiment on the tiny world: report.json and report.md as cli.md gives them, the
-// model-free baseline and oracle once per seed, the figures, --resume, and exit 2 with one line
-// on bad input.
+// model-free baseline and oracle once per seed, the figures, --resume, exit 2 with one line on
+// bad input, and what a signal to the experiment or to one of its runs does.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -103,6 +112,92 @@ ReferenceMannWhitney referenceMannWhitney(const std::vector<double>& a,
   r.p_less = phi((r.U - m / 2 + 0.5) / sd);
   r.p_two_sided = std::min(1.0, 2.0 * phi(-std::max(0.0, std::abs(r.U - m / 2) - 0.5) / sd));
   return r;
+}
+
+/// Starts `TRAVEX_EXE args…` without waiting for it (fork + execv as runTravex), stdout and
+/// stderr to `log`, SIGHUP/SIGINT/SIGTERM at their defaults whatever the test inherited; with
+/// `own_group` in a process group of its own (as a shell starts a job).
+pid_t startTravex(const std::vector<std::string>& args, const fs::path& log, bool own_group) {
+  const std::string exe = TRAVEX_EXE, log_path = log.string();
+  std::vector<std::string> argv_s{exe};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (own_group) ::setpgid(0, 0);
+    for (int sig : {SIGHUP, SIGINT, SIGTERM}) ::signal(sig, SIG_DFL);
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int out = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (in < 0 || out < 0 || ::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0)
+      ::_exit(126);
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  if (pid > 0 && own_group) ::setpgid(pid, pid);  // either side may come first
+  return pid;
+}
+
+/// The processes whose command line (arguments joined by spaces) contains `needle`.
+std::vector<pid_t> processesWith(const std::string& needle) {
+  std::vector<pid_t> found;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+    std::string cmd = slurp(e.path() / "cmdline");
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.find(needle) != std::string::npos) found.push_back(std::stoi(name));
+  }
+  return found;
+}
+
+/// The parent pid of `pid` (/proc/PID/stat's fourth field), -1 when it is gone.
+pid_t parentOf(pid_t pid) {
+  const std::string stat = slurp(fs::path("/proc") / std::to_string(pid) / "stat");
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos) return -1;
+  std::istringstream rest(stat.substr(close + 1));
+  std::string state;
+  pid_t ppid = -1;
+  rest >> state >> ppid;
+  return ppid;
+}
+
+/// Polls `done` every 20 ms for up to `seconds`; whether it became true.
+bool eventually(double seconds, const std::function<bool()>& done) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    if (done()) return true;
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+/// The wait status of `pid` once it ended within `seconds`; nullopt (and it is killed) if not.
+std::optional<int> waitFor(pid_t pid, double seconds) {
+  int status = 0;
+  if (eventually(seconds, [&] { return ::waitpid(pid, &status, WNOHANG) == pid; })) return status;
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return std::nullopt;
+}
+
+/// The running children of `parent` whose command line contains `needle`.
+std::vector<pid_t> childrenWith(pid_t parent, const std::string& needle) {
+  std::vector<pid_t> kids;
+  for (pid_t p : processesWith(needle))
+    if (parentOf(p) == parent) kids.push_back(p);
+  return kids;
+}
+
+/// Kills what a failed check left running (by pid, each one this test started).
+void killLeftovers(const std::string& needle) {
+  for (pid_t p : processesWith(needle)) ::kill(p, SIGKILL);
 }
 
 }  // namespace
@@ -227,6 +322,11 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
                                      "--methods", "proposed,greedy", "--jobs", "2", "--seed", "1",
                                      "--resume", "--out", out.string()});
   ASSERT_EQ(again.code, 0) << again.err;
+  // It says how many it kept: 16 runs (4 explorations, 2 model-free and 4 learned tours per
+  // seed), all but the one whose summary is gone.
+  EXPECT_NE(again.out.find("16 runs, 15 of them finished earlier and kept (--resume)"),
+            std::string::npos)
+      << again.out;
   EXPECT_EQ(slurp(kept), "kept\n");
   EXPECT_TRUE(fs::exists(lost));
   std::ifstream in2(out / "report.json");
@@ -359,4 +459,102 @@ TEST_F(ExperimentCommand, ASkippedOrFailedRunReportsNothingLeftFromAnEarlierExpe
   EXPECT_GE(sum["jobs_failed"].get<int>(), 3);  // the exploration and its two tours
   EXPECT_EQ(sum["parameters"], rep["parameters"]);
   EXPECT_TRUE(sum["parameters"].contains("cost_loss"));
+}
+
+TEST_F(ExperimentCommand, RepeatedMethodOrTourIsExitTwoBeforeAnyRun) {
+  // A name given twice ran the same runs twice into the same folders and listed the row twice.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--methods", "proposed,greedy,proposed"}, "--methods: 'proposed'"},
+      {{"--methods", "proposed", "--tours", "tour1,tour1"}, "--tours: 'tour1'"}};
+  int k = 0;
+  for (const auto& [flags, names] : cases) {
+    const fs::path out = dir_ / ("r" + std::to_string(k++));
+    std::vector<std::string> args{"experiment", "--world", kTiny.string(), "--runs", "1"};
+    args.insert(args.end(), flags.begin(), flags.end());
+    args.insert(args.end(), {"--out", out.string()});
+    const RunResult r = runTravex(args);
+    EXPECT_EQ(r.code, 2) << names << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
+    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << names;
+  }
+}
+
+/// Starts an experiment, sends `sig` once its first run is running (to the experiment alone, or
+/// to its process group as Ctrl-C does), and checks that it stops its runs, waits for them and
+/// dies of `sig`. Sent to the experiment alone, SIGTERM and SIGINT used to leave its runs going
+/// on as orphans.
+void expectStopsOn(const fs::path& dir, int sig, bool to_group) {
+  const fs::path out = dir / ("stop-" + std::to_string(sig) + (to_group ? "-group" : ""));
+  const std::string needle = "--out " + out.string();
+  const pid_t pid =
+      startTravex({"experiment", "--world", kTiny.string(), "--runs", "2", "--methods", "proposed",
+                   "--seed", "1", "--jobs", "2", "--out", out.string()},
+                  dir / ("log-" + std::to_string(sig) + ".txt"), to_group);
+  ASSERT_GT(pid, 0);
+  const bool running =
+      eventually(60, [&] { return !childrenWith(pid, needle + "/runs/").empty(); });
+  if (!running) killLeftovers(needle);
+  ASSERT_TRUE(running) << "no run of the experiment started";
+  ASSERT_EQ(::kill(to_group ? -pid : pid, sig), 0);
+  const std::optional<int> status = waitFor(pid, 30);
+  // Checked at once: the experiment waits for its runs before it dies, so none may be left
+  // (an orphaned exploration of tiny ends by itself a few seconds later).
+  const std::vector<pid_t> left = processesWith(needle);
+  killLeftovers(needle);
+  ASSERT_TRUE(status) << "the experiment did not end within 30 s of signal " << sig;
+  EXPECT_TRUE(WIFSIGNALED(*status) && WTERMSIG(*status) == sig)
+      << "signal " << sig << ": wait status " << *status;
+  EXPECT_TRUE(left.empty()) << left.size() << " processes with '" << needle
+                            << "' left running after the experiment ended";
+  // The run it stopped says so in its log.
+  std::string logs;
+  for (const char* run : {"proposed-1", "proposed-2"})
+    logs += slurp(out / "runs" / run / "explore" / "log.txt");
+  EXPECT_NE(logs.find("this run was killed by signal " + std::to_string(sig)), std::string::npos)
+      << logs;
+}
+
+TEST_F(ExperimentCommand, SigtermToTheExperimentAloneStopsItsRuns) {
+  expectStopsOn(dir_, SIGTERM, false);
+}
+
+TEST_F(ExperimentCommand, SigintToTheExperimentAloneStopsItsRuns) {
+  expectStopsOn(dir_, SIGINT, false);
+}
+
+TEST_F(ExperimentCommand, SigintToItsProcessGroupStopsItsRuns) {
+  // Ctrl-C: the runs get the signal too, and the experiment still dies of it.
+  expectStopsOn(dir_, SIGINT, true);
+}
+
+TEST_F(ExperimentCommand, AKilledRunSaysSoInItsLog) {
+  // One run killed from outside: the experiment goes on with the others, exits 1, and the
+  // run's log says what ended it (it was empty).
+  const fs::path out = dir_ / "killed";
+  const std::string needle = "--out " + (out / "runs" / "proposed-1" / "explore").string();
+  const pid_t pid = startTravex({"experiment", "--world", kTiny.string(), "--runs", "1",
+                                 "--methods", "proposed", "--jobs", "1", "--out", out.string()},
+                                dir_ / "log.txt", false);
+  ASSERT_GT(pid, 0);
+  std::vector<pid_t> run;
+  const bool running = eventually(60, [&] { return !(run = childrenWith(pid, needle)).empty(); });
+  if (!running) killLeftovers(out.string());
+  ASSERT_TRUE(running) << "the exploration did not start";
+  ASSERT_EQ(::kill(run.front(), SIGKILL), 0);
+  const std::optional<int> status = waitFor(pid, 300);
+  killLeftovers(out.string());
+  ASSERT_TRUE(status) << "the experiment did not end";
+  ASSERT_TRUE(WIFEXITED(*status)) << *status;
+  EXPECT_EQ(WEXITSTATUS(*status), 1);
+  const std::string err = slurp(dir_ / "log.txt");
+  EXPECT_NE(err.find("runs failed"), std::string::npos) << err;
+  const std::string log = slurp(out / "runs" / "proposed-1" / "explore" / "log.txt");
+  EXPECT_NE(log.find("travex experiment: this run was killed by signal 9 (SIGKILL)"),
+            std::string::npos)
+      << log;
+  // The model-free tours did not depend on it and are in the report.
+  std::ifstream in(out / "report.json");
+  ASSERT_TRUE(in);
+  expectStats(json::parse(in)["tours"]["tour1"]["baseline"]["total_s"], 1, "baseline");
 }

@@ -3,13 +3,17 @@
 // time; the results are aggregated into report.json and report.md.
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <condition_variable>
+#include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -49,6 +53,7 @@ struct Job {
   fs::path dir;                   ///< its --out folder (summary.json lands there)
   std::vector<int> after;         ///< indices of jobs that must succeed first
   int status = -1;                ///< exit code once finished; -2 skipped
+  bool kept = false;              ///< --resume kept an earlier experiment's finished run
   std::string error;              ///< why it could not start (its folder or the spawn)
   /// The effective parameters the run records in its summary.json; --resume keeps a finished
   /// run only when they match (a run made under other --set/--config/--profile is redone).
@@ -62,10 +67,111 @@ std::string selfExecutable() {
   return std::string(buf.data(), static_cast<std::size_t>(n));
 }
 
-/// Runs `exe args…` with stdout/stderr to dir/log.txt; returns its exit code, or 126 (folder)
-/// and 127 (spawn) with `job.error` set when it cannot start. Runs in a worker thread, so it
-/// must not throw: an exception there would terminate the whole experiment.
-int runProcess(const std::string& exe, Job& job) {
+/// "SIGKILL" for 9 and so on: the signals a run is likely to die of; "" for others.
+const char* signalName(int sig) {
+  switch (sig) {
+    case SIGHUP:
+      return "SIGHUP";
+    case SIGINT:
+      return "SIGINT";
+    case SIGQUIT:
+      return "SIGQUIT";
+    case SIGILL:
+      return "SIGILL";
+    case SIGABRT:
+      return "SIGABRT";
+    case SIGBUS:
+      return "SIGBUS";
+    case SIGFPE:
+      return "SIGFPE";
+    case SIGKILL:
+      return "SIGKILL";
+    case SIGSEGV:
+      return "SIGSEGV";
+    case SIGPIPE:
+      return "SIGPIPE";
+    case SIGALRM:
+      return "SIGALRM";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGXCPU:
+      return "SIGXCPU";
+    case SIGXFSZ:
+      return "SIGXFSZ";
+    default:
+      return "";
+  }
+}
+
+/// "signal 9 (SIGKILL)".
+std::string describeSignal(int sig) {
+  const std::string name = signalName(sig);
+  return "signal " + std::to_string(sig) + (name.empty() ? "" : " (" + name + ")");
+}
+
+/// The signals that stop an experiment: each is passed on to the running children, which are
+/// waited for, and then the experiment dies of it (the shell sees 128 + signal).
+constexpr int kStopSignals[] = {SIGHUP, SIGINT, SIGTERM};
+
+/// The write end of runAll's wake-up pipe, for the signal handler (-1 outside runAll).
+volatile std::sig_atomic_t g_wake_fd = -1;
+
+/// Only async-signal-safe calls: one byte, the signal's number, into the wake-up pipe; the
+/// waiting loop of runAll does the rest.
+extern "C" void onStopSignal(int sig) {
+  const int saved = errno;
+  const unsigned char b = static_cast<unsigned char>(sig);
+  if (g_wake_fd >= 0) (void)!::write(g_wake_fd, &b, 1);
+  errno = saved;
+}
+
+/// The running children of the experiment, so that a stop signal reaches them. A pid stays
+/// registered until its child is waited for but not yet reaped (waitid WNOWAIT), so a kill()
+/// through this registry never hits a recycled pid.
+class Children {
+ public:
+  /// Registers a started child; one started after stop() is sent the stop signal at once.
+  void add(pid_t pid) {
+    std::lock_guard<std::mutex> lk(m_);
+    pids_.insert(pid);
+    if (signal_ != 0) ::kill(pid, signal_);
+  }
+  void remove(pid_t pid) {
+    std::lock_guard<std::mutex> lk(m_);
+    pids_.erase(pid);
+  }
+  /// Sends `sig` to every running child and to every child started from now on.
+  void stop(int sig) {
+    std::lock_guard<std::mutex> lk(m_);
+    signal_ = sig;
+    for (pid_t p : pids_) ::kill(p, sig);
+  }
+  /// The stop signal, 0 while running.
+  int stopped() const {
+    std::lock_guard<std::mutex> lk(m_);
+    return signal_;
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::set<pid_t> pids_;
+  int signal_ = 0;
+};
+
+/// Appends one line to a run's log.txt (when its folder exists): why the experiment counts it
+/// as failed, which the child could not write itself when it was killed.
+void appendToLog(const Job& job, const std::string& line) {
+  std::error_code probe;
+  if (!fs::is_directory(job.dir, probe)) return;
+  std::ofstream log(job.dir / "log.txt", std::ios::app);
+  log << "travex experiment: " << line << "\n";
+}
+
+/// Runs `exe args…` with stdout/stderr to dir/log.txt; returns its exit code (128 + signal when
+/// a signal killed it, with a line saying so appended to its log), or 126 (folder) and 127
+/// (spawn) with `job.error` set when it cannot start. Runs in a worker thread, so it must not
+/// throw: an exception there would terminate the whole experiment.
+int runProcess(const std::string& exe, Job& job, Children& children) {
   std::error_code ec;
   // A run starts from an empty folder: what an earlier experiment left there (its summary.json
   // above all) must not be reported as this run's result if this run fails.
@@ -93,13 +199,33 @@ int runProcess(const std::string& exe, Job& job) {
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) {
     job.error = "cannot start " + exe + ": " + std::strerror(rc);
+    appendToLog(job, job.error);
     return 127;
   }
+  children.add(pid);
+  // Wait without reaping, forget the pid, then reap: see Children.
+  siginfo_t info{};
+  while (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOWAIT) < 0 && errno == EINTR) {
+  }
+  children.remove(pid);
   int st = 0;
   while (waitpid(pid, &st, 0) < 0) {
-    if (errno != EINTR) return 127;
+    if (errno != EINTR) {
+      job.error = "cannot wait for " + job.dir.string() + "'s run: " + std::strerror(errno);
+      appendToLog(job, job.error);
+      return 127;
+    }
   }
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+  if (WIFSIGNALED(st)) {
+    const int stop = children.stopped();
+    appendToLog(job, "this run was killed by " + describeSignal(WTERMSIG(st)) +
+                         (stop != 0 ? ", the experiment being stopped by " + describeSignal(stop)
+                                    : std::string()));
+    return 128 + WTERMSIG(st);
+  }
+  const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+  if (code != 0) appendToLog(job, "this run exited with code " + std::to_string(code));
+  return code;
 }
 
 json readJson(const fs::path& p);
@@ -107,21 +233,48 @@ json readJson(const fs::path& p);
 /// Runs the jobs respecting `after`, `jobs` at a time. A job whose prerequisite failed is skipped.
 /// With `resume`, a job whose folder already holds a readable summary.json (written atomically
 /// at the end of a finished run) counts as done and is not run again.
+///
+/// SIGHUP, SIGINT or SIGTERM (unless ignored when the experiment started) stop it: no job is
+/// started any more, the signal is passed on to the running children, they are waited for, and
+/// then the experiment dies of that signal (the runs it finished are kept by a --resume). Sent
+/// to the experiment alone, the signal used to leave its children running as orphans.
 void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
   const std::string exe = selfExecutable();
   std::mutex m;
   std::condition_variable cv;
   std::vector<int> state(all.size(), 0);  // 0 waiting, 1 running, 2 done
   std::size_t done = 0;
+  Children children;
   Progress bar("experiment runs", static_cast<double>(all.size()), progress);
+
+  // The self-pipe: the handler writes a signal's number, the last worker to end a 0.
+  int wake[2];
+  if (::pipe2(wake, O_CLOEXEC) != 0)
+    throw Error(std::string("cannot create a pipe: ") + std::strerror(errno));
+  ::fcntl(wake[1], F_SETFL, O_NONBLOCK);  // a signal storm must not block the handler
+  g_wake_fd = wake[1];
+  std::vector<std::pair<int, struct sigaction>> previous;
+  for (int sig : kStopSignals) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue;  // nohup
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    ::sigaction(sig, &sa, nullptr);
+    previous.emplace_back(sig, old);
+  }
+
   auto ready = [&](std::size_t i) {
     for (int d : all[i].after)
       if (state[static_cast<std::size_t>(d)] != 2) return false;
     return true;
   };
+  int active = std::max(1, jobs);
   auto worker = [&] {
     std::unique_lock<std::mutex> lk(m);
     for (;;) {
+      if (children.stopped() != 0) break;
       std::size_t pick = all.size();
       for (std::size_t i = 0; i < all.size(); ++i)
         if (state[i] == 0 && ready(i)) {
@@ -129,7 +282,7 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
           break;
         }
       if (pick == all.size()) {
-        if (done == all.size()) return;
+        if (done == all.size()) break;
         cv.wait(lk);
         continue;
       }
@@ -142,8 +295,9 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
         const json done_before = resume ? readJson(all[pick].dir / "summary.json") : json();
         const bool reuse = done_before.is_object() && done_before.contains("parameters") &&
                            done_before["parameters"] == all[pick].parameters;
-        rc = reuse ? 0 : runProcess(exe, all[pick]);
+        rc = reuse ? 0 : runProcess(exe, all[pick], children);
         lk.lock();
+        all[pick].kept = reuse;
       }
       all[pick].status = rc;
       state[pick] = 2;
@@ -151,10 +305,52 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
       bar.update(static_cast<double>(done));
       cv.notify_all();
     }
+    if (--active == 0) {
+      const unsigned char b = 0;
+      (void)!::write(wake[1], &b, 1);
+    }
   };
   std::vector<std::thread> pool;
   for (int i = 0; i < std::max(1, jobs); ++i) pool.emplace_back(worker);
+  // Wait for the end of all workers, passing a stop signal on to the children meanwhile.
+  int stop = 0;
+  for (;;) {
+    unsigned char b = 0;
+    const ssize_t n = ::read(wake[0], &b, 1);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0 || b == 0) break;
+    if (stop == 0) stop = b;
+    children.stop(b);
+    {
+      std::lock_guard<std::mutex> lk(m);  // wakes the workers waiting for a job
+    }
+    cv.notify_all();
+  }
   for (auto& t : pool) t.join();
+  for (const auto& [sig, old] : previous) ::sigaction(sig, &old, nullptr);
+  g_wake_fd = -1;
+  // A signal caught after the last worker ended is still a stop, not lost in the pipe.
+  ::fcntl(wake[0], F_SETFL, O_NONBLOCK);
+  for (unsigned char b = 0; stop == 0 && ::read(wake[0], &b, 1) == 1;)
+    if (b != 0) stop = b;
+  ::close(wake[0]);
+  ::close(wake[1]);
+  if (stop == 0) return;
+
+  std::size_t finished = 0;
+  for (const auto& j : all) finished += j.status == 0;
+  if (progress) std::cerr << "\n";
+  std::cerr << "travex experiment: stopped by " << describeSignal(stop) << "; " << finished
+            << " of " << all.size()
+            << " runs finished (--resume keeps them), the running ones were stopped" << std::endl;
+  // Die of the same signal, so that whoever started the experiment sees it was stopped.
+  std::signal(stop, SIG_DFL);
+  sigset_t one;
+  sigemptyset(&one);
+  sigaddset(&one, stop);
+  pthread_sigmask(SIG_UNBLOCK, &one, nullptr);
+  std::raise(stop);
+  std::_Exit(128 + stop);  // not reached
 }
 
 json readJson(const fs::path& p) {
@@ -219,12 +415,14 @@ class ExperimentCommand : public Command {
     (void)robot::explorationGeometry(*world, checked.get("cell_size"));  // the map fits in memory
     const std::vector<std::string> methods = split(methods_);
     if (methods.empty()) throw InvalidConfig("--methods: no method given");
+    refuseRepeats(methods, "--methods");
     for (const auto& m : methods)
       if (m != "proposed" && m != "greedy" && m != "spatial-only")
         throw InvalidConfig("--methods: unknown method '" + m + "'");
     std::vector<std::string> tours = split(tours_);
     if (tours.empty())
       for (const auto& t : world->tours()) tours.push_back(t.name);
+    refuseRepeats(tours, "--tours");
     for (const auto& t : tours) {
       try {
         (void)world->tour(t);
@@ -473,8 +671,11 @@ class ExperimentCommand : public Command {
     writeTextAtomically(out / "report.md", markdown(report, methods, tours));
     writeFigures(out / "figures", world->name(), methods, tours, expl_values, totals, gait_names,
                  ratio_values);
-    int failed = 0;
-    for (const auto& j : jobs) failed += j.status != 0;
+    int failed = 0, kept = 0;
+    for (const auto& j : jobs) {
+      failed += j.status != 0;
+      kept += j.kept;
+    }
     // The experiment's own summary (cli.md: every subcommand records its effective parameters;
     // those of its explorations, --max-time included).
     writeSummary(out,
@@ -485,11 +686,13 @@ class ExperimentCommand : public Command {
                       {"tours", tours},
                       {"jobs", jobs.size()},
                       {"jobs_failed", failed},
+                      {"jobs_kept", kept},
                       {"summaries_unreadable", unreadable},
                       {"report", "report.json"}},
                  checked);
-    std::cout << "experiment: " << jobs.size() << " runs; report in "
-              << (out / "report.md").string() << "\n";
+    std::cout << "experiment: " << jobs.size() << " runs";
+    if (resume_) std::cout << ", " << kept << " of them finished earlier and kept (--resume)";
+    std::cout << "; report in " << (out / "report.md").string() << "\n";
     if (failed > 0 || !unreadable.empty()) {
       // The inputs were checked before the first run, so a failed run is an internal failure:
       // the report holds the others, and the exit code says that it is incomplete.
@@ -557,6 +760,14 @@ class ExperimentCommand : public Command {
           fig::annotate(fig::stripChart(rows, "ratio error (0 = the world's costs)"),
                         {"Learned " + g + "-gait cost models per method, " + world, {}, {}}));
     }
+  }
+
+  /// A name given twice would run the same runs twice into the same folders (and list the row
+  /// twice in the report): InvalidConfig naming the flag and the name.
+  static void refuseRepeats(const std::vector<std::string>& names, const std::string& flag) {
+    std::set<std::string> seen;
+    for (const auto& n : names)
+      if (!seen.insert(n).second) throw InvalidConfig(flag + ": '" + n + "' is given twice");
   }
 
   static std::vector<std::string> split(const std::string& s) {
