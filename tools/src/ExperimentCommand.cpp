@@ -435,6 +435,11 @@ class ExperimentCommand : public Command {
       throw InvalidConfig("--seed: seeds " + std::to_string(opts_.seed) + " + 0 … " +
                           std::to_string(runs_ - 1) + " exceed 18446744073709551615");
     const fs::path out = opts_.outDir();
+    // As summary.json (outDir): an earlier report describes runs this experiment replaces.
+    for (const char* stale : {"report.json", "report.md"}) {
+      std::error_code ec;
+      fs::remove(out / stale, ec);
+    }
 
     std::vector<std::string> pass;  // parameter flags every child gets
     if (!opts_.config.empty()) pass.insert(pass.end(), {"--config", opts_.config});
