@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <string>
 
 #include "travex/core/Parameters.hpp"
 
@@ -136,4 +139,22 @@ TEST(Parameters, ErrorsNameTheFileOrFlagTheyCameFrom) {
   // A folder given as --config is named as such (it ended as an internal error, exit 1).
   const std::string folder = std::filesystem::temp_directory_path().string();
   EXPECT_EQ(errorOf([&] { p.applyYamlFile(folder); }), folder + ": is a folder, not a config file");
+  // std::stod reads hexadecimal and throws out_of_range for 1e400, which read "not a number".
+  EXPECT_EQ(errorOf([&] { p.applyAssignment("cost_loss=0x10"); }),
+            "--set: parameter 'cost_loss' = '0x10' is not a number");
+  EXPECT_EQ(errorOf([&] { p.applyAssignment("cost_loss=1e400"); }),
+            "--set: parameter 'cost_loss' = '1e400' is beyond the range of a double");
+  // A config wrapped like a world's parameters: block, and a file of two YAML documents (the
+  // second was ignored).
+  EXPECT_EQ(errorOf([&] { p.applyYaml(YAML::Load("{parameters: {cost_loss: 12}}"), "c.yaml"); }),
+            "c.yaml: the parameters go at the file's top level (name: value), not under "
+            "'parameters:'");
+  const std::string two = (std::filesystem::temp_directory_path() /
+                           ("travex-two-docs-" + std::to_string(::getpid()) + ".yaml"))
+                              .string();
+  std::ofstream(two) << "cost_loss: 12\n---\ncost_loss: 14\n";
+  EXPECT_EQ(errorOf([&] { p.applyYamlFile(two); }),
+            two + ": holds 2 YAML documents (---); a config file holds one");
+  std::filesystem::remove(two);
+  EXPECT_DOUBLE_EQ(p.get("cost_loss"), Parameters().get("cost_loss"));  // nothing applied
 }

@@ -139,6 +139,9 @@ class MapCommand : public Command {
                 << ", 10 m above the data's centre (--sensor-origin chooses another)\n";
     }
 
+    // The inputs are valid: --out is made (and checked writable) before the long second pass.
+    const fs::path out = opts_.outDir();
+
     // 3. Second pass: filter, noise, integrate.
     const perception::DepthNoiseModel depth_model;
     const perception::ConstantVarianceModel scan_model =
@@ -170,7 +173,6 @@ class MapCommand : public Command {
     mapper.finish();
 
     // 4. Outputs, each atomically; summary.json last.
-    const fs::path out = opts_.outDir();
     perception::RejectCounts rejected = inputs.readerRejected();
     rejected += filtered;
     // An organized depth frame's NaN pixels reach the filters, which count them under `nan`;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -140,10 +141,15 @@ class Parameters {
     std::size_t used = 0;
     try {
       v = std::stod(text, &used);
+    } catch (const std::out_of_range&) {
+      throw InvalidConfig(source + ": parameter '" + name + "' = '" + text +
+                          "' is beyond the range of a double");
     } catch (...) {
       used = 0;
     }
-    if (used == 0 || used != text.size())
+    // std::stod also reads hexadecimal ("0x10" = 16), which no parameter means.
+    const bool hex = text.find_first_of("xX") != std::string::npos;
+    if (used == 0 || used != text.size() || hex)
       throw InvalidConfig(source + ": parameter '" + name + "' = '" + text + "' is not a number");
     check(s, v, source);
     values_[name] = v;
@@ -165,6 +171,10 @@ class Parameters {
       if (!kv.first.IsScalar())
         throw InvalidConfig(source + ": a parameter name must be a plain name, not a list or map");
       const std::string name = kv.first.Scalar();
+      if (name == "parameters" && kv.second.IsMap())
+        throw InvalidConfig(source +
+                            ": the parameters go at the file's top level (name: value), not "
+                            "under 'parameters:'");
       if (!kv.second.IsScalar())
         throw InvalidConfig(source + ": parameter '" + name + "' must be a scalar");
       setFromString(name, kv.second.Scalar(), source);
@@ -178,7 +188,14 @@ class Parameters {
       throw InvalidConfig(path + ": is a folder, not a config file");
     YAML::Node node;
     try {
-      node = YAML::LoadFile(path);
+      // Every document: yaml-cpp's LoadFile reads the first and ignores the rest.
+      const std::vector<YAML::Node> docs = YAML::LoadAllFromFile(path);
+      if (docs.size() > 1)
+        throw InvalidConfig(path + ": holds " + std::to_string(docs.size()) +
+                            " YAML documents (---); a config file holds one");
+      if (!docs.empty()) node = docs.front();
+    } catch (const InvalidConfig&) {
+      throw;
     } catch (const YAML::BadFile&) {
       throw InvalidConfig(path + ": cannot read config file");
     } catch (const YAML::Exception& e) {
