@@ -207,6 +207,17 @@ TEST(EvaluateCommand, ARealFrameUnderAPitchedPoseAgainstItselfIsExact) {
   EXPECT_EQ(mixed.evaluation["reference_noise_model"], "depth");
   EXPECT_GT(mixed.evaluation["elevation_error"]["rmse"].get<double>(), 1e-4);
   EXPECT_NE(mixed.err.find("--noise-model constant"), std::string::npos) << mixed.err;
+  // --max-range as map's: a range-cropped map equals its range-cropped reference; the whole
+  // reference has a footprint the map lacks.
+  const SelfComparison ranged = compareWithItself(tmp, "ranged", kMilk, readme,
+                                                  {"--max-range", "1.5"}, {"--max-range", "1.5"});
+  expectIdentical(ranged, "--max-range 1.5");
+  EXPECT_EQ(ranged.evaluation["reference_max_range_m"], 1.5);
+  const SelfComparison uncropped =
+      compareWithItself(tmp, "uncropped", kMilk, readme, {"--max-range", "1.5"});
+  ASSERT_FALSE(uncropped.evaluation.is_null());
+  EXPECT_GT(uncropped.evaluation["footprint_cells"].get<int>(),
+            uncropped.map["cells_known"].get<int>());
 }
 
 TEST(EvaluateCommand, ARealSenseFrameUnderARotatedPoseAgainstItselfIsExact) {
@@ -242,6 +253,12 @@ TEST(EvaluateCommand, BadInputIsExitTwoWithOneLine) {
       {{"evaluate", "--map", tmp.path().string(), "--world", kTiny.string(), "--noise-model",
         "depth", "--out", out},
        "--noise-model"},
+      {{"evaluate", "--map", tmp.path().string(), "--reference", kCloud, "--max-range", "-1",
+        "--out", out},
+       "--max-range: must be a positive"},
+      {{"evaluate", "--map", tmp.path().string(), "--world", kTiny.string(), "--max-range", "3",
+        "--out", out},
+       "--max-range: applies to --reference"},
   };
   for (const auto& c : cases) {
     const auto r = runTravex(c.args);

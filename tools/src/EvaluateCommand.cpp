@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -66,6 +67,9 @@ class EvaluateCommand : public Command {
                    "(organized frames: depth camera D435, others: constant scan_variance), "
                    "depth, constant")
         ->check(CLI::IsMember({"auto", "depth", "constant"}));
+    app.add_option("--max-range", max_range_,
+                   "drop reference points farther than this from their sensor [m], as travex map "
+                   "--max-range cropped the map's");
     opts_.add(app, "out/evaluate", false);
   }
 
@@ -76,6 +80,10 @@ class EvaluateCommand : public Command {
       throw InvalidConfig("--world or --reference: one of them is required");
     if (model_ && world_.empty())
       throw InvalidConfig("--model: needs --world (the true costs come from the world)");
+    if (max_range_ && !world_.empty())
+      throw InvalidConfig("--max-range: applies to --reference clouds only");
+    if (max_range_ && !(std::isfinite(*max_range_) && *max_range_ > 0.0))
+      throw InvalidConfig("--max-range: must be a positive number of metres");
     if (transform_ && !world_.empty())
       throw InvalidConfig("--transform: applies to --reference clouds only");
     if (noise_model_ && !world_.empty())
@@ -114,6 +122,7 @@ class EvaluateCommand : public Command {
       o.cell_size = grid.geometry.resolution;
       o.T_out_map = transform;
       if (noise_model_) o.noise_model = *noise_model_;
+      if (max_range_) o.max_range = *max_range_;
       o.output_origin = grid.local_origin;
       o.lattice_origin = grid.geometry.origin;  // the reference on the map's own cells
       o.progress = opts_.showProgress();
@@ -136,6 +145,7 @@ class EvaluateCommand : public Command {
       head["reference_points_used"] = ref.points_used;
       head["reference_noise_model"] = ref.noise_model;
       if (transform_) head["transform"] = *transform_;
+      if (max_range_) head["reference_max_range_m"] = *max_range_;
       noteNoiseModel(grid_folder, ref.noise_model);
     }
 
@@ -201,6 +211,7 @@ class EvaluateCommand : public Command {
   std::string map_, world_;
   std::vector<std::string> references_;
   std::optional<std::string> model_, transform_, noise_model_;
+  std::optional<double> max_range_;
   CommonOptions opts_;
 };
 
