@@ -2,6 +2,8 @@
 // (the tour command's own cases are in TourCommandTest.cpp).
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -248,4 +250,37 @@ TEST_F(ExploreCommand, AFullDiskIsOneLineAndLeavesNoSummaryAndNoTemporaryFile) {
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   for (const auto& e : fs::recursive_directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST_F(ExploreCommand, ASecondCommandIntoAFolderInUseIsRefused) {
+  // Two runs into one --out each exited 0 over a mix of both runs' files.
+  const fs::path world = fs::path(TRAVEX_SOURCE_DIR) / "datasets" / "worlds" / "courtyard-small";
+  if (!fs::exists(world / "world.yaml")) GTEST_SKIP() << "courtyard-small is missing";
+  const fs::path out = dir_ / "busy";
+  fs::create_directories(dir_);
+  const std::string first = "'" + std::string(TRAVEX_EXE) + "' explore --world '" + world.string() +
+                            "' --max-time 2000 --out '" + out.string() +
+                            "' > /dev/null 2>&1 & echo $! > '" + (dir_ / "pid").string() + "'";
+  ASSERT_EQ(std::system(first.c_str()), 0);
+  // The first holds the folder from when it makes it (after loading the world) to its end.
+  for (int i = 0; i < 200 && !fs::exists(out); ++i) ::usleep(50000);
+  ASSERT_TRUE(fs::exists(out));
+  std::string err;
+  EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --out '" + out.string() + "'",
+                   dir_ / "second", &err),
+            2);
+  EXPECT_EQ(err, "travex explore: --out " + out.string() +
+                     ": another travex command is writing into it\n");
+  std::ifstream pid_file(dir_ / "pid");
+  int pid = 0;
+  pid_file >> pid;
+  ASSERT_GT(pid, 0);
+  ::kill(pid, SIGTERM);
+  for (int i = 0; i < 200 && ::kill(pid, 0) == 0; ++i) ::usleep(50000);
+  // Once it has ended the folder is free again.
+  EXPECT_EQ(
+      travex("explore --world '" + kTiny.string() + "' --max-time 30 --out '" + out.string() + "'",
+             dir_ / "third", &err),
+      0)
+      << err;
 }

@@ -1,12 +1,14 @@
 #include "Common.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 #include <sstream>
 
 #include "travex/core/AtomicFile.hpp"
@@ -74,6 +76,24 @@ std::filesystem::path CommonOptions::outDir() const {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InvalidInput("--out " + out + ": cannot create folder: " + ec.message());
+  // One command at a time per folder: two runs into one --out each exited 0 over a mix of both
+  // runs' files. An advisory lock on the folder itself (no lock file is left), held until the
+  // process ends; a file system without flock is not refused.
+  {
+    static std::set<std::string> locked;  // a second outDir() of the same folder keeps its lock
+    const std::string key = fs::weakly_canonical(fs::path(out), ec).string();
+    if (locked.count(key) == 0) {
+      const int fd = ::open(out.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+      if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        const int e = errno;
+        ::close(fd);
+        if (e == EWOULDBLOCK)
+          throw InvalidInput("--out " + out + ": another travex command is writing into it");
+      } else if (fd >= 0) {
+        locked.insert(key);  // the descriptor stays open: the lock ends with the process
+      }
+    }
+  }
   // Writable now, not only after hours of work: a probe file is created and removed.
   {
     const fs::path probe = fs::path(out) / (".travex-write-probe-" + std::to_string(::getpid()));
