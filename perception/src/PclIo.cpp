@@ -347,18 +347,27 @@ PcdHeader checkPcdHeader(const std::filesystem::path& path) {
   }
   if (data == "ascii") {
     // PCL parses each ASCII value with a stream and stores 0 for one that is not a number, so a
-    // corrupt value became a point at z = 0. Every value must be a number ("nan" and "inf" are,
-    // as PCL writes them); the count per line is left to PCL, which refuses a short line.
-    while (std::getline(in, line)) {
+    // corrupt value became a point at z = 0. Every value of the POINTS lines PCL reads (the
+    // first width x height non-empty ones; what follows, a footer or padding, it ignores) must
+    // be a number ("nan" and "inf" are, as PCL writes them); the count per line is left to
+    // PCL, which refuses a short line.
+    for (long long points_read = 0; points_read < n && std::getline(in, line);) {
       ++line_no;
       std::istringstream ss(line);
+      bool any = false;
       for (std::string v; ss >> v;) {
+        any = true;
         char* end = nullptr;
         (void)std::strtod(v.c_str(), &end);
-        if (end != v.c_str() + v.size())
-          throw InvalidInput(path.string() + ":" + std::to_string(line_no) + ": '" +
-                             v.substr(0, 20) + "' is not a number");
+        if (end != v.c_str() + v.size()) {
+          std::string shown = v.substr(0, 20);
+          for (char& c : shown)
+            if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+          throw InvalidInput(path.string() + ":" + std::to_string(line_no) + ": '" + shown +
+                             "' is not a number");
+        }
       }
+      points_read += any;
     }
   }
   return header;

@@ -155,6 +155,15 @@ TEST(Parameters, ErrorsNameTheFileOrFlagTheyCameFrom) {
   std::ofstream(two) << "cost_loss: 12\n---\ncost_loss: 14\n";
   EXPECT_EQ(errorOf([&] { p.applyYamlFile(two); }),
             two + ": holds 2 YAML documents (---); a config file holds one");
+  // A closing "---" (an empty second document) is one document.
+  std::ofstream(two) << "cost_loss: 12\n---\n# nothing more\n";
+  p.applyYamlFile(two);
+  EXPECT_DOUBLE_EQ(p.get("cost_loss"), 12.0);
+  p.set("cost_loss", Parameters().get("cost_loss"));
   std::filesystem::remove(two);
+  // std::stod throws out_of_range on underflow too: a tiny value is checked against the range.
+  const std::string tiny = errorOf([&] { p.applyAssignment("cell_size=1e-310"); });
+  EXPECT_EQ(tiny.find("beyond the range of a double"), std::string::npos) << tiny;
+  EXPECT_NE(tiny.find("cell_size"), std::string::npos) << tiny;
   EXPECT_DOUBLE_EQ(p.get("cost_loss"), Parameters().get("cost_loss"));  // nothing applied
 }

@@ -284,3 +284,21 @@ TEST_F(ExploreCommand, ASecondCommandIntoAFolderInUseIsRefused) {
       0)
       << err;
 }
+
+TEST_F(ExploreCommand, ASignalIgnoredAtStartStaysIgnored) {
+  // nohup ignores SIGHUP (and a shell's background jobs SIGINT): travex's cleanup handler
+  // replaced that, and a nohup'ed run died when its terminal closed (exit 129).
+  fs::create_directories(dir_);
+  const std::string script = "trap '' HUP; '" + std::string(TRAVEX_EXE) + "' explore --world '" +
+                             kTiny.string() + "' --max-time 120 --out '" + (dir_ / "hup").string() +
+                             "' > /dev/null 2>&1 & p=$!; sleep 0.5; kill -HUP $p; wait $p; "
+                             "echo $? > '" +
+                             (dir_ / "rc").string() + "'";
+  std::ofstream(dir_ / "hup.sh") << script << "\n";
+  ASSERT_EQ(std::system(("bash '" + (dir_ / "hup.sh").string() + "'").c_str()), 0);
+  std::ifstream rc(dir_ / "rc");
+  int code = -1;
+  rc >> code;
+  EXPECT_EQ(code, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "hup" / "summary.json"));
+}

@@ -350,6 +350,12 @@ TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
   writeFile(d / "good.pcd", pcd("1 2 3\n1.2 2 3\n", 2));
   // PCL reads a value that is not a number as 0: it was a point at z = 0, with exit 0.
   writeFile(d / "word.pcd", pcd("1 2 3\n0.1 0 abc\n", 2));
+  // What follows the POINTS lines PCL ignores, and so does the value check: a footer.
+  writeFile(d / "footer.pcd", pcd("1 2 3\n1.2 2 3\n\n# written by a tool\n", 2));
+  {
+    const RunResult r = travexMap({(d / "footer.pcd").string(), "--out", (d / "footer").string()});
+    EXPECT_EQ(r.code, 0) << r.err;
+  }
   for (const char* name : {"garbage.pcd", "garbage.ply", "garbage.ptx", "trunc.pcd",
                            "trunc-binary.pcd", "trunc.ply", "trunc.ptx", "noxyz.pcd", "nan.pcd",
                            "empty.pcd", "empty.ply", "absurd.pcd", "missing.pcd", "word.pcd"}) {
@@ -370,6 +376,8 @@ TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
   expectRefused({good, "--pose", "0,0,1,1,0,0,0,"}, "--pose: '0,0,1,1,0,0,0,' ends with a comma",
                 d);
   expectRefused({good, "--bounds", "-1,-1,1,1,"}, "--bounds", d);
+  // --frames selects frames of a bag; without one it was silently ignored.
+  expectRefused({good, "--frames", "5"}, "--frames: selects frames of .bag inputs", d);
   // A NaN pose used to drop every point ("no point survives the crops"); a translation of
   // 1e300 m collapsed the points into a few cells with exit 0.
   expectRefused({good, "--pose", "nan,0,0,1,0,0,0"}, "--pose: 'nan' is not finite", d);

@@ -94,11 +94,11 @@ std::filesystem::path CommonOptions::outDir() const {
       }
     }
   }
-  // Writable now, not only after hours of work: a probe file is created and removed.
+  // Writable now, not only after hours of work: a probe file is created and removed (mkstemp:
+  // a probe a killed process left behind cannot collide with this one's).
   {
-    const fs::path probe = fs::path(out) / (".travex-write-probe-" + std::to_string(::getpid()));
-    const TemporaryFileGuard guard(probe);
-    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    std::string probe = (fs::path(out) / ".travex-write-probe-XXXXXX").string();
+    const int fd = ::mkstemp(probe.data());
     if (fd < 0)
       throw InvalidInput("--out " + out + ": cannot write there: " + std::strerror(errno));
     ::close(fd);

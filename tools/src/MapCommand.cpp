@@ -110,6 +110,10 @@ class MapCommand : public Command {
     }
     if (!(max_cells_ > 0.0)) throw InvalidConfig("--max-cells: must be positive");
     std::vector<fs::path> paths(inputs_.begin(), inputs_.end());
+    if (frames_ && std::none_of(paths.begin(), paths.end(), [](const fs::path& p) {
+          return perception::cloudExtension(p) == ".bag";
+        }))
+      throw InvalidConfig("--frames: selects frames of .bag inputs, and no input is a .bag");
     if (frames_) {  // the .bag reader of this run reads only these frames
       perception::BagReader::Options bag;
       perception::parseBagFrameRange(*frames_, bag, "--frames");

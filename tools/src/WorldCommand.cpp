@@ -81,6 +81,10 @@ class WorldCommand : public Command {
     if (!(std::isfinite(fill_distance_) && fill_distance_ >= 0.0))
       throw InvalidConfig("--fill-distance: must be a non-negative number of metres");
     if (!(max_cells_ > 0.0)) throw InvalidConfig("--max-cells: must be positive");
+    if (fill_distance_ > 0.0 && fill_distance_ < params.get("cell_size"))
+      std::cerr << "travex world: note: --fill-distance " << formatNumber(fill_distance_)
+                << " m is less than a cell (" << formatNumber(params.get("cell_size"))
+                << " m): no hole is filled, every one becomes a wall\n";
     mapping::CloudGridOptions o;
     o.cell_size = params.get("cell_size");
     o.max_cells = max_cells_;

@@ -2,6 +2,9 @@
 // Dispatches to the registered subcommands; maps exceptions to the exit codes of cli.md
 // (2 = bad usage or input, 1 = internal failure).
 
+#include <pthread.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -16,14 +19,25 @@ namespace {
 
 /// SIGINT, SIGTERM, SIGHUP: remove the temporary files of writes in progress (their final names
 /// are only ever complete files), then die by the signal as without the handler.
+/// The process always ends here: a temporary it was writing is gone, so it cannot go on (as the
+/// init process of a container, the default action would be discarded and the run continue).
 extern "C" void removeTemporariesAndDie(int sig) {
   travex::removeTemporaryFilesForSignal();
   std::signal(sig, SIG_DFL);
+  sigset_t one;
+  sigemptyset(&one);
+  sigaddset(&one, sig);
+  pthread_sigmask(SIG_UNBLOCK, &one, nullptr);
   std::raise(sig);
+  _exit(128 + sig);
 }
 
 void installSignalHandlers() {
   for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    // A signal ignored at start stays ignored: nohup (SIGHUP) and a shell's background jobs
+    // (SIGINT) rely on it, and travex experiment passes the disposition on to its runs.
+    struct sigaction old {};
+    if (sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
     struct sigaction sa {};
     sa.sa_handler = removeTemporariesAndDie;
     sigemptyset(&sa.sa_mask);

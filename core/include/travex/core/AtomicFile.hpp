@@ -26,21 +26,24 @@ namespace fs = std::filesystem;
 
 namespace detail {
 
-/// One registered temporary file: `ready` is set after `path` is complete and cleared before the
-/// slot is given back (`claimed`), so a signal handler reads only whole paths.
+/// One registered temporary file, read by a signal handler as a sequence lock: the owner makes
+/// `seq` odd while it writes `path` (atomic characters, so a concurrent read is no data race)
+/// and even when done, then sets `ready`; the handler copies the path and uses the copy only if
+/// `seq` was even and unchanged and `ready` held throughout.
 inline constexpr std::size_t kTemporaryPathBytes = 4096;
 struct TemporaryFileSlot {
   std::atomic<bool> claimed{false};
   std::atomic<bool> ready{false};
-  std::array<char, kTemporaryPathBytes> path{};
+  std::atomic<unsigned> seq{0};
+  std::array<std::atomic<char>, kTemporaryPathBytes> path{};
 };
-inline constexpr std::size_t kTemporaryFileSlots = 128;
+inline constexpr std::size_t kTemporaryFileSlots = 64;
 inline std::array<TemporaryFileSlot, kTemporaryFileSlots> g_temporary_files{};
 
 }  // namespace detail
 
 /// Registers a temporary file for removal by removeTemporaryFilesForSignal() while alive. A path
-/// too long for a slot, or more than 128 at once (threads writing in parallel), is not
+/// too long for a slot, or more than 64 at once (threads writing in parallel), is not
 /// registered: its removal on a signal is best effort.
 class TemporaryFileGuard {
  public:
@@ -51,7 +54,10 @@ class TemporaryFileGuard {
       auto& slot = detail::g_temporary_files[i];
       bool expected = false;
       if (!slot.claimed.compare_exchange_strong(expected, true)) continue;
-      std::memcpy(slot.path.data(), s.c_str(), s.size() + 1);
+      slot.seq.fetch_add(1);  // odd: being written
+      for (std::size_t k = 0; k <= s.size(); ++k)
+        slot.path[k].store(s.c_str()[k], std::memory_order_relaxed);
+      slot.seq.fetch_add(1);  // even: complete
       slot.ready.store(true);
       slot_ = static_cast<int>(i);
       return;
@@ -73,8 +79,17 @@ class TemporaryFileGuard {
 /// Removes every registered temporary file. Async-signal-safe (atomic loads and unlink only):
 /// for a SIGINT/SIGTERM handler that then lets the signal end the process.
 inline void removeTemporaryFilesForSignal() noexcept {
-  for (auto& slot : detail::g_temporary_files)
-    if (slot.ready.load()) ::unlink(slot.path.data());
+  char copy[detail::kTemporaryPathBytes];
+  for (auto& slot : detail::g_temporary_files) {
+    if (!slot.ready.load()) continue;
+    const unsigned before = slot.seq.load();
+    if (before % 2 != 0) continue;
+    std::size_t k = 0;
+    for (; k + 1 < detail::kTemporaryPathBytes; ++k)
+      if ((copy[k] = slot.path[k].load(std::memory_order_relaxed)) == '\0') break;
+    copy[k] = '\0';
+    if (slot.seq.load() == before && slot.ready.load()) ::unlink(copy);
+  }
 }
 
 /// Writes `target` atomically. `writer` receives a temporary path in the same folder with the

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -142,8 +143,14 @@ class Parameters {
     try {
       v = std::stod(text, &used);
     } catch (const std::out_of_range&) {
-      throw InvalidConfig(source + ": parameter '" + name + "' = '" + text +
-                          "' is beyond the range of a double");
+      // Overflow or underflow (a subnormal, or below it): strtod gives ±HUGE_VAL or the tiny
+      // value, which the parameter's own range check then names.
+      char* end = nullptr;
+      v = std::strtod(text.c_str(), &end);
+      used = static_cast<std::size_t>(end - text.c_str());
+      if (std::isinf(v))
+        throw InvalidConfig(source + ": parameter '" + name + "' = '" + text +
+                            "' is beyond the range of a double");
     } catch (...) {
       used = 0;
     }
@@ -189,7 +196,10 @@ class Parameters {
     YAML::Node node;
     try {
       // Every document: yaml-cpp's LoadFile reads the first and ignores the rest.
-      const std::vector<YAML::Node> docs = YAML::LoadAllFromFile(path);
+      // Empty documents (a closing "---", one of comments only) hold nothing to ignore.
+      std::vector<YAML::Node> docs;
+      for (const YAML::Node& d : YAML::LoadAllFromFile(path))
+        if (d && !d.IsNull()) docs.push_back(d);
       if (docs.size() > 1)
         throw InvalidConfig(path + ": holds " + std::to_string(docs.size()) +
                             " YAML documents (---); a config file holds one");
