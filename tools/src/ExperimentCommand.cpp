@@ -29,6 +29,7 @@
 
 #include "Command.hpp"
 #include "Common.hpp"
+#include "DieOfSignal.hpp"
 #include "WorldParams.hpp"
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
@@ -344,13 +345,7 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
             << " of " << all.size()
             << " runs finished (--resume keeps them), the running ones were stopped" << std::endl;
   // Die of the same signal, so that whoever started the experiment sees it was stopped.
-  std::signal(stop, SIG_DFL);
-  sigset_t one;
-  sigemptyset(&one);
-  sigaddset(&one, stop);
-  pthread_sigmask(SIG_UNBLOCK, &one, nullptr);
-  std::raise(stop);
-  std::_Exit(128 + stop);  // not reached
+  dieOfSignal(stop);
 }
 
 json readJson(const fs::path& p) {

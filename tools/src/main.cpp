@@ -2,9 +2,6 @@
 // Dispatches to the registered subcommands; maps exceptions to the exit codes of cli.md
 // (2 = bad usage or input, 1 = internal failure).
 
-#include <pthread.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -12,6 +9,7 @@
 #include <iostream>
 
 #include "Command.hpp"
+#include "DieOfSignal.hpp"
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
 
@@ -23,13 +21,7 @@ namespace {
 /// init process of a container, the default action would be discarded and the run continue).
 extern "C" void removeTemporariesAndDie(int sig) {
   travex::removeTemporaryFilesForSignal();
-  std::signal(sig, SIG_DFL);
-  sigset_t one;
-  sigemptyset(&one);
-  sigaddset(&one, sig);
-  pthread_sigmask(SIG_UNBLOCK, &one, nullptr);
-  std::raise(sig);
-  _exit(128 + sig);
+  travex::tools::dieOfSignal(sig);
 }
 
 void installSignalHandlers() {
