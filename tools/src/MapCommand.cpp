@@ -127,8 +127,8 @@ class MapCommand : public Command {
     const Eigen::Vector3d& local_origin = inputs.localOrigin();
     Eigen::AlignedBox3d mapped = inputs.bounds();
     if (in.filter.bounds) mapped = mapped.intersection(*in.filter.bounds);
-    const GridGeometry geometry = gridGeometry(inputs.bounds(), bounds, res);
-    checkOctreeRange(mapped, res, "inputs reach ", "--bounds");
+    const GridGeometry geometry = gridGeometry(inputs.bounds(), bounds, res, local_origin);
+    checkOctreeRange(mapped, res, "inputs reach ", "--bounds", &local_origin);
     // LAS records no sensor position (its reader reports zero, far from georeferenced points):
     // without --sensor-origin and --max-range, rays come from above the data, as an airborne
     // scanner's do, with a note; any other unusable origin is refused with a suggestion.
@@ -297,7 +297,8 @@ class MapCommand : public Command {
   /// The grid over the inputs' shifted xy bounds (cropped to --bounds), cell edges at multiples
   /// of the cell size so grid cells and octree voxels coincide.
   GridGeometry gridGeometry(const Eigen::AlignedBox3d& points,
-                            const std::optional<Eigen::AlignedBox2d>& crop, double res) const {
+                            const std::optional<Eigen::AlignedBox2d>& crop, double res,
+                            const Eigen::Vector3d& local_origin) const {
     Eigen::AlignedBox2d xy(points.min().head<2>(), points.max().head<2>());
     if (crop) {
       xy = xy.intersection(*crop);
@@ -306,7 +307,7 @@ class MapCommand : public Command {
                             " (the inputs span x " + formatNumber(points.min().x()) + "…" +
                             formatNumber(points.max().x()) + ", y " +
                             formatNumber(points.min().y()) + "…" + formatNumber(points.max().y()) +
-                            " in the map frame)");
+                            " in the map frame" + shiftNote(local_origin) + ")");
     }
     const LatticeCover cx = coverInterval(xy.min().x(), xy.max().x(), res);
     const LatticeCover cy = coverInterval(xy.min().y(), xy.max().y(), res);
@@ -339,14 +340,32 @@ class MapCommand : public Command {
   }
 
   /// OctoMap addresses ±32768 voxels around the origin; beyond, points would be dropped silently.
+  /// ", shifted by local_origin x,y (the first input's centre)" when the map frame is shifted.
+  static std::string shiftNote(const Eigen::Vector3d& local_origin) {
+    if (local_origin.head<2>().isZero()) return "";
+    return ", which is the inputs' frame shifted by local_origin " +
+           formatNumber(local_origin.x(), 12) + "," + formatNumber(local_origin.y(), 12) +
+           " (the first input's centre)";
+  }
+
   static void checkOctreeRange(const Eigen::AlignedBox3d& b, double res, const std::string& what,
-                               const std::string& remedy) {
+                               const std::string& remedy,
+                               const Eigen::Vector3d* local_origin = nullptr) {
     const double extent = std::max(b.min().cwiseAbs().maxCoeff(), b.max().cwiseAbs().maxCoeff());
-    if (extent > kOctreeHalfVoxels * res)
-      throw InvalidConfig("--cell-size: " + what + formatNumber(extent) +
-                          " m from the map origin, beyond the octree's ±" +
+    if (extent > kOctreeHalfVoxels * res) {
+      // Far-apart inputs (a local cloud listed before a georeferenced one): the map origin is
+      // the first input's centre, so the distance is the inputs' separation, not a size.
+      const std::string origin =
+          local_origin ? (local_origin->head<2>().isZero()
+                              ? std::string(" (the map origin is the first input's centre, here "
+                                            "unshifted: are the inputs in one frame?)")
+                              : shiftNote(*local_origin))
+                       : std::string();
+      throw InvalidConfig("--cell-size: " + what + formatNumber(extent) + " m from the map origin" +
+                          origin + ", beyond the octree's ±" +
                           formatNumber(kOctreeHalfVoxels * res) + " m at " + formatNumber(res) +
                           " m cells; use a larger --cell-size or " + remedy);
+    }
   }
 
   static bool allLas(const std::vector<fs::path>& paths) {
