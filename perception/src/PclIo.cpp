@@ -373,7 +373,9 @@ PcdHeader checkPcdHeader(const std::filesystem::path& path) {
   return header;
 }
 
-/// PCL's PLY parser is robust to garbage once the file is a PLY; check the magic first.
+/// PCL's PLY parser is robust to garbage once the file is a PLY; check the magic first. In an
+/// ASCII PLY, every value of the elements the header declares must be a number: PCL's parser
+/// reads "abc" as NaN, which reached the map as a point rejected under `nan`, exit 0.
 void checkPlyMagic(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InvalidInput(path.string() + ": cannot open");
@@ -381,8 +383,53 @@ void checkPlyMagic(const std::filesystem::path& path) {
   std::getline(in, magic);
   if (!magic.empty() && magic.back() == '\r') magic.pop_back();
   std::getline(in, format);
+  if (!format.empty() && format.back() == '\r') format.pop_back();
   if (magic != "ply" || format.rfind("format ", 0) != 0)
     throw InvalidInput(path.string() + ": not a PLY file (no 'ply' / 'format' header)");
+  if (format.rfind("format ascii", 0) != 0) return;
+  // The header's element counts: in ASCII one instance per non-empty line, in order.
+  std::vector<long long> elements;
+  std::string line;
+  int line_no = 2;
+  bool ended = false;
+  while (!ended && std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ss(line);
+    std::string key;
+    ss >> key;
+    if (key == "end_header") {
+      ended = true;
+    } else if (key == "element") {
+      std::string name;
+      long long n = -1;
+      ss >> name >> n;
+      if (n < 0) return;  // left to PCL, which refuses a malformed header
+      elements.push_back(n);
+    }
+  }
+  if (!ended) return;
+  const auto bad = [&](const std::string& v) {
+    std::string shown = v.substr(0, 20);
+    for (char& c : shown)
+      if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+    return InvalidInput(path.string() + ":" + std::to_string(line_no) + ": '" + shown +
+                        "' is not a number");
+  };
+  for (const long long count : elements)
+    for (long long i = 0; i < count && std::getline(in, line);) {
+      ++line_no;
+      std::istringstream ss(line);
+      std::vector<std::string> tokens;
+      for (std::string v; ss >> v;) tokens.push_back(v);
+      if (tokens.empty()) continue;
+      ++i;
+      for (const std::string& v : tokens) {
+        char* end = nullptr;
+        (void)std::strtod(v.c_str(), &end);
+        if (end != v.c_str() + v.size()) throw bad(v);
+      }
+    }
 }
 
 std::string pclFailure(const std::filesystem::path& path, const char* format) {

@@ -350,6 +350,12 @@ TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
   writeFile(d / "good.pcd", pcd("1 2 3\n1.2 2 3\n", 2));
   // PCL reads a value that is not a number as 0: it was a point at z = 0, with exit 0.
   writeFile(d / "word.pcd", pcd("1 2 3\n0.1 0 abc\n", 2));
+  // The same for an ASCII PLY: PCL read "abc" as NaN, counted under `nan` with exit 0.
+  writeFile(d / "word.ply", ply_head + "1 2 3\n0.1 0 abc\n1 1 1\n");
+  {
+    SCOPED_TRACE("word.ply");
+    expectRefused({(d / "word.ply").string()}, (d / "word.ply").string() + ":9: 'abc'", d);
+  }
   // What follows the POINTS lines PCL ignores, and so does the value check: a footer.
   writeFile(d / "footer.pcd", pcd("1 2 3\n1.2 2 3\n\n# written by a tool\n", 2));
   {
