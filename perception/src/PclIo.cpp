@@ -227,6 +227,32 @@ class Cloud2Source final : public CloudSource {
   std::size_t total_ = 0, cursor_ = 0;
 };
 
+/// Reads the next `lines` non-empty lines of an ASCII point file (PCD data, PLY elements) and
+/// checks that every value is a number as strtod reads it ("nan", "inf" and hexadecimal floats
+/// are): PCL's parsers store 0 (PCD) or NaN (PLY) for one that is not, silently.
+/// @param line_no the number of the last line read, advanced; @throws InvalidInput naming it.
+void checkAsciiValues(std::istream& in, long long lines, const std::filesystem::path& path,
+                      int& line_no) {
+  std::string line;
+  for (long long read = 0; read < lines && std::getline(in, line);) {
+    ++line_no;
+    std::istringstream ss(line);
+    bool any = false;
+    for (std::string v; ss >> v;) {
+      any = true;
+      char* end = nullptr;
+      (void)std::strtod(v.c_str(), &end);
+      if (end == v.c_str() + v.size()) continue;
+      std::string shown = v.substr(0, 20);
+      for (char& c : shown)
+        if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+      throw InvalidInput(path.string() + ":" + std::to_string(line_no) + ": '" + shown +
+                         "' is not a number");
+    }
+    read += any;
+  }
+}
+
 /// What travex checks in a PCD header before PCL sees the file: PCL 1.13's PCDReader crashes on
 /// some garbage instead of failing, so the header is validated here first (PCL's own rules: one
 /// SIZE/TYPE/COUNT per field, WIDTH·HEIGHT = POINTS, a known DATA kind, enough bytes for binary
@@ -351,24 +377,7 @@ PcdHeader checkPcdHeader(const std::filesystem::path& path) {
     // first width x height non-empty ones; what follows, a footer or padding, it ignores) must
     // be a number ("nan" and "inf" are, as PCL writes them); the count per line is left to
     // PCL, which refuses a short line.
-    for (long long points_read = 0; points_read < n && std::getline(in, line);) {
-      ++line_no;
-      std::istringstream ss(line);
-      bool any = false;
-      for (std::string v; ss >> v;) {
-        any = true;
-        char* end = nullptr;
-        (void)std::strtod(v.c_str(), &end);
-        if (end != v.c_str() + v.size()) {
-          std::string shown = v.substr(0, 20);
-          for (char& c : shown)
-            if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
-          throw InvalidInput(path.string() + ":" + std::to_string(line_no) + ": '" + shown +
-                             "' is not a number");
-        }
-      }
-      points_read += any;
-    }
+    checkAsciiValues(in, n, path, line_no);
   }
   return header;
 }
@@ -409,27 +418,9 @@ void checkPlyMagic(const std::filesystem::path& path) {
     }
   }
   if (!ended) return;
-  const auto bad = [&](const std::string& v) {
-    std::string shown = v.substr(0, 20);
-    for (char& c : shown)
-      if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
-    return InvalidInput(path.string() + ":" + std::to_string(line_no) + ": '" + shown +
-                        "' is not a number");
-  };
-  for (const long long count : elements)
-    for (long long i = 0; i < count && std::getline(in, line);) {
-      ++line_no;
-      std::istringstream ss(line);
-      std::vector<std::string> tokens;
-      for (std::string v; ss >> v;) tokens.push_back(v);
-      if (tokens.empty()) continue;
-      ++i;
-      for (const std::string& v : tokens) {
-        char* end = nullptr;
-        (void)std::strtod(v.c_str(), &end);
-        if (end != v.c_str() + v.size()) throw bad(v);
-      }
-    }
+  long long total = 0;
+  for (const long long count : elements) total += count;
+  checkAsciiValues(in, total, path, line_no);
 }
 
 std::string pclFailure(const std::filesystem::path& path, const char* format) {

@@ -15,8 +15,9 @@
 #include <vector>
 
 #include "Bench.hpp"
+#include "Common.hpp"
+#include "WorldParams.hpp"
 #include "travex/core/Format.hpp"
-#include "travex/core/Parameters.hpp"
 #include "travex/robot/Explorer.hpp"
 #include "travex/robot/World.hpp"
 
@@ -24,11 +25,9 @@ namespace travex::tools {
 namespace {
 
 std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::string& name) {
-  const auto world = std::make_shared<const robot::World>(
-      robot::World::load(ctx.source_dir + "/datasets/worlds/" + name));
-  Parameters p(world->profile());
-  for (const auto& [key, value] : world->impliedParameters()) p.set(key, value, "world");
-  p.applyYaml(world->parameters(), "world parameters");
+  // The world and parameters exactly as `travex explore --world` resolves them.
+  const auto [world, p] =
+      loadWorldWithParameters(ctx.source_dir + "/datasets/worlds/" + name, CommonOptions{});
   robot::Explorer e(
       world, p, robot::ExplorerOptions::fromParameters(p, robot::ExplorationMethod::Proposed), 1);
   std::vector<double> ms;
