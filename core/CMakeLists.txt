@@ -2,4 +2,5 @@
 add_library(travex_core INTERFACE)
 add_library(travex::core ALIAS travex_core)
 target_include_directories(travex_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(travex_core INTERFACE Eigen3::Eigen ${TRAVEX_YAML} nlohmann_json::nlohmann_json)
+target_link_libraries(travex_core INTERFACE Eigen3::Eigen ${TRAVEX_YAML} nlohmann_json::nlohmann_json
+                      Threads::Threads)

@@ -8,6 +8,7 @@
 
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
+#include "travex/core/Parallel.hpp"
 
 namespace travex::mapping {
 
@@ -210,6 +211,7 @@ SpatialGoalOptions SpatialGoalOptions::fromParameters(const Parameters& p) {
   o.camera_height = p.get("camera_height");
   o.gain_stride = p.getInt("gain_stride");
   o.min_new_cells = p.getInt("spatial_goal_min_new_cells");
+  o.threads = p.getInt("threads");
   return o;
 }
 
@@ -536,11 +538,19 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
     return false;
   };
   const auto n_nodes = static_cast<std::int32_t>(rays_.dx.size());
-  alignas(32) float zo[kLanes], h0[kLanes], acc[kLanes], cnt[kLanes];
   float* oc = visible_count_.data();
   float* o = out.data();
-  std::vector<std::uint8_t> row_active(static_cast<std::size_t>(bw) + kLanes, 0);
-  for (int by = 0; by < bh; ++by) {
+  // Rows of lattice blocks are independent: each writes only its own cells, and each worker
+  // marches its rays on its own stack, so the gain is the same for any number of workers.
+  const std::size_t stack_size = static_cast<std::size_t>(rays_.max_depth + 1) * 32;
+  const int workers = std::min(resolveThreads(options_.threads), std::max(bh, 1));
+  if (stack_.size() < stack_size * static_cast<std::size_t>(workers))
+    stack_.assign(stack_size * static_cast<std::size_t>(workers), 0.0f);
+  parallelFor(static_cast<std::size_t>(bh), workers, [&](std::size_t row, std::size_t worker) {
+    const int by = static_cast<int>(row);
+    float* stack = stack_.data() + stack_size * worker;
+    alignas(32) float zo[kLanes], h0[kLanes], acc[kLanes], cnt[kLanes];
+    std::vector<std::uint8_t> row_active(static_cast<std::size_t>(bw) + kLanes, 0);
     for (int bx = 0; bx < bw; ++bx) row_active[static_cast<std::size_t>(bx)] = blockActive(bx, by);
     const int y0 = by * s;
     int bx = 0;
@@ -561,7 +571,7 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
                     rays_.target_inv.data(), rays_.depth.data(), rays_.branch.data(),
                     rays_.skip_end.data(), rays_.box.data(), counting_sat_.data(),
                     g.width + 2 * pad_ + 1, bx * s + pad_, y0 + pad_, (kLanes - 1) * s, n_nodes, zo,
-                    h0, stack_.data(), acc, cnt);
+                    h0, stack, acc, cnt);
       for (int l = 0; l < kLanes && bx + l < bw; ++l) {
         if (!row_active[static_cast<std::size_t>(bx + l)]) continue;
         const int x0 = (bx + l) * s;
@@ -576,7 +586,7 @@ Layer SpatialGoals::computeInformationGain(const ElevationGrid& grid, const Laye
       }
       bx += kLanes;
     }
-  }
+  });
   return out;
 }
 

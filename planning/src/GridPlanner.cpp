@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Parallel.hpp"
 
 namespace travex::planning {
 namespace {
@@ -300,11 +302,11 @@ PathResult GridPlanner::aStar(const CellIndex& start, const CellIndex& goal) con
 }
 
 Eigen::MatrixXd GridPlanner::distanceMatrix(const std::vector<CellIndex>& sources,
-                                            const std::vector<CellIndex>& targets) const {
+                                            const std::vector<CellIndex>& targets,
+                                            int threads) const {
   Eigen::MatrixXd D = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(sources.size()),
                                                 static_cast<Eigen::Index>(targets.size()), kInf);
   if (sources.empty() || targets.empty()) return D;
-  Search s(straight_cost_.size());
   // Distinct valid targets; a node settles once, so counting them gives the early exit.
   std::vector<std::uint8_t> is_target(straight_cost_.size(), 0);
   int distinct = 0;
@@ -314,8 +316,13 @@ Eigen::MatrixXd GridPlanner::distanceMatrix(const std::vector<CellIndex>& source
       ++distinct;
     }
   if (distinct == 0) return D;
-  for (std::size_t i = 0; i < sources.size(); ++i) {
-    if (!isValid(sources[i])) continue;
+  // One search per source, each writing only its row of D; a worker reuses its search state.
+  const int workers = std::min(resolveThreads(threads), static_cast<int>(sources.size()));
+  std::vector<std::optional<Search>> searches(static_cast<std::size_t>(workers));
+  parallelFor(sources.size(), workers, [&](std::size_t i, std::size_t worker) {
+    if (!isValid(sources[i])) return;
+    if (!searches[worker]) searches[worker].emplace(straight_cost_.size());
+    Search& s = *searches[worker];
     int remaining = distinct;
     auto stop = [&](int p) { return is_target[p] && --remaining == 0; };
     oneToMany(padded(sources[i]), s, stop);
@@ -323,12 +330,13 @@ Eigen::MatrixXd GridPlanner::distanceMatrix(const std::vector<CellIndex>& source
       if (isValid(targets[j]) && s.settled(padded(targets[j])))
         D(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
             s.node[padded(targets[j])].dist;
-  }
+  });
   return D;
 }
 
-Eigen::MatrixXd GridPlanner::distanceMatrix(const std::vector<CellIndex>& sites) const {
-  return distanceMatrix(sites, sites);
+Eigen::MatrixXd GridPlanner::distanceMatrix(const std::vector<CellIndex>& sites,
+                                            int threads) const {
+  return distanceMatrix(sites, sites, threads);
 }
 
 Eigen::ArrayXXd GridPlanner::costsFrom(const CellIndex& start) const {

@@ -47,6 +47,7 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   o.commitment_radius = p.get("cluster_radius");
   o.classify_new_cells = p.getInt("classify_new_cells") != 0;
   o.keep_informative_site = p.getInt("keep_informative_site") != 0;
+  o.threads = p.getInt("threads");
   return o;
 }
 
@@ -500,7 +501,7 @@ void Explorer::plan() {
     }
     sets.push_back(std::move(s));
   }
-  Eigen::MatrixXd D = planner.distanceMatrix(sites);
+  Eigen::MatrixXd D = planner.distanceMatrix(sites, options_.threads);
   // Decision (the paper is silent): the robot's first leg also pays for turning in place towards
   // the site (straight-line bearing; the hexapod turns before it walks), in the same units as
   // Eq. 4 (a cost of 1 per metre is walking at v_max, so t seconds cost t·v_max). Without it the

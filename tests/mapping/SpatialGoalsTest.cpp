@@ -70,6 +70,7 @@ TEST(SpatialGoals, OptionsFromParameters) {
   EXPECT_DOUBLE_EQ(l.cluster_radius, 2.0);
   EXPECT_EQ(s.min_new_cells, 10);  // the redundancy filter, both profiles
   EXPECT_EQ(l.min_new_cells, 10);
+  EXPECT_EQ(s.threads, 1);  // one worker unless asked (`threads`, 0 = every hardware thread)
 }
 
 TEST(SpatialGoals, CellGainOnAKnownBorder) {
@@ -531,10 +532,12 @@ TEST(SpatialGoals, AGoalThatSeesOnlyWhatABetterGoalSeesIsDropped) {
   }
 }
 
-TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {
-  // Random rough terrain with walls and holes; every known cell a candidate.
+namespace {
+
+/// Random rough terrain with posts, walls and holes on 60 × 50 cells of 0.1 m.
+ElevationGrid roughTerrainWithWalls(std::uint64_t seed) {
   const GridGeometry g{0.1, Position2::Zero(), 60, 50};
-  auto rng = travex::makeRng(7, "spatial-test");
+  auto rng = travex::makeRng(seed, "spatial-test");
   std::vector<double> z(static_cast<std::size_t>(g.size()));
   for (int i = 0; i < g.size(); ++i) {
     const auto c = g.fromLinear(i);
@@ -545,8 +548,15 @@ TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {
     const bool unknown = c.x() > 45 || c.y() > 40 || u > 0.93 || (c.x() < 12 && c.y() < 8);
     z[static_cast<std::size_t>(i)] = unknown ? NAN : h;
   }
-  const auto grid =
-      makeGrid(g, [&](int ix, int iy) { return z[static_cast<std::size_t>(g.linear(ix, iy))]; });
+  return makeGrid(g, [&](int ix, int iy) { return z[static_cast<std::size_t>(g.linear(ix, iy))]; });
+}
+
+}  // namespace
+
+TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {
+  // Random rough terrain with walls and holes; every known cell a candidate.
+  const auto grid = roughTerrainWithWalls(7);
+  const GridGeometry& g = grid.geometry();
   SpatialGoalOptions opt;
   opt.sensor_range = 1.2;
   opt.cluster_min_cells = 1;  // every candidate that sees an unknown cell keeps its gain
@@ -578,6 +588,41 @@ TEST(SpatialGoals, FastPathMatchesItsScalarFormAndTracksTheNaiveRays) {
   // two agree up to a few per cent of the gain.
   EXPECT_LT(sum_abs_diff / sum_naive, 0.05);
   EXPECT_NEAR(sum_fast / sum_naive, 1.0, 0.03);
+}
+
+TEST(SpatialGoals, TheGainIsTheSameOnAnyNumberOfWorkers) {
+  // Rows of sensing cells are shared out among the workers; each lane's sum is one worker's, so
+  // the gain, the visible counts and the goals are bit for bit those of one worker.
+  const auto grid = roughTerrainWithWalls(11);
+  const GridGeometry& g = grid.geometry();
+  const auto cand = knownCandidates(grid);
+  for (int stride : {1, 2}) {
+    SpatialGoalOptions opt;
+    opt.sensor_range = 1.5;
+    opt.cluster_min_cells = 1;
+    opt.gain_stride = stride;
+    SpatialGoals one(opt);
+    const auto goals_one = one.identify(grid, cand, kNoBounds);
+    int gaining = 0;
+    for (int i = 0; i < g.size(); ++i) gaining += one.informationGain()(i) > 0.0f;
+    ASSERT_GT(gaining, 500) << "stride " << stride;
+    ASSERT_GT(goals_one.size(), 3u);
+    for (int threads : {2, 3, 7, 0}) {
+      opt.threads = threads;
+      SpatialGoals many(opt);
+      const auto goals_many = many.identify(grid, cand, kNoBounds);
+      for (int i = 0; i < g.size(); ++i)
+        ASSERT_EQ(many.informationGain()(i), one.informationGain()(i))
+            << "stride " << stride << ", threads " << threads << ", cell " << i;
+      ASSERT_EQ(goals_many.size(), goals_one.size());
+      for (std::size_t k = 0; k < goals_one.size(); ++k)
+        EXPECT_TRUE((goals_many[k] == goals_one[k]).all()) << k;
+      // A second round on the same object reuses its per-worker ray stacks.
+      many.identify(grid, cand, kNoBounds);
+      for (int i = 0; i < g.size(); ++i)
+        ASSERT_EQ(many.informationGain()(i), one.informationGain()(i));
+    }
+  }
 }
 
 TEST(SpatialGoals, GainStrideEvaluatesOncePerBlock) {

@@ -254,6 +254,30 @@ TEST(GridPlanner, DistanceMatrixEqualsPointToPointDijkstra) {
   for (std::size_t j = 0; j < sites.size(); ++j) EXPECT_EQ(R(0, j), D(0, j));
 }
 
+TEST(GridPlanner, DistanceMatrixIsTheSameOnAnyNumberOfWorkers) {
+  // Each source's search is one worker's: the matrix cannot depend on the workers' count or
+  // timing. More sources than workers, so every worker runs several searches on its state.
+  const GridGeometry g = grid(60, 45);
+  const GridPlanner p(randomCosts(g, 29), g);
+  auto rng = travex::makeRng(8, "sites");
+  std::vector<CellIndex> sites;
+  while (sites.size() < 40) {
+    const CellIndex c(static_cast<int>(travex::uniformIndex(rng, g.width)),
+                      static_cast<int>(travex::uniformIndex(rng, g.height)));
+    if (p.isValid(c) || sites.size() == 7) sites.push_back(c);  // one invalid source
+  }
+  const Eigen::MatrixXd one = p.distanceMatrix(sites, 1);
+  int finite = 0;
+  for (Eigen::Index i = 0; i < one.size(); ++i) finite += one(i) < kInf;
+  ASSERT_GT(finite, 1000);
+  for (int threads : {2, 3, 8, 0}) {
+    const Eigen::MatrixXd many = p.distanceMatrix(sites, threads);
+    ASSERT_EQ(many.rows(), one.rows());
+    for (Eigen::Index i = 0; i < one.size(); ++i)
+      ASSERT_EQ(many(i), one(i)) << "threads " << threads << ", entry " << i;
+  }
+}
+
 TEST(GridPlanner, ZeroCostCellsFallBackToTheHeap) {
   const GridGeometry g = grid(10, 3);
   Layer c = g.makeLayer(1.0f);

@@ -5,6 +5,8 @@
 // Measured: the wall time of every step of one proposed exploration (seed 1, the CLI's
 // parameters) of courtyard-small and, without --quick, courtyard-large; the simulated sensor's
 // ray casting is included (a real robot's driver would convert its camera's frame instead).
+// With more than one hardware thread the same exploration runs again on all of them (the
+// `threads` parameter), against the one-worker run.
 // Per-step latencies are a distribution, which Google Benchmark's mean cannot give: each step
 // is timed with the steady clock.
 
@@ -18,42 +20,77 @@
 #include "Common.hpp"
 #include "WorldParams.hpp"
 #include "travex/core/Format.hpp"
+#include "travex/core/Parallel.hpp"
 #include "travex/robot/Explorer.hpp"
 #include "travex/robot/World.hpp"
 
 namespace travex::tools {
 namespace {
 
-std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::string& name) {
+/// Every step's wall time [ms] of one exploration of `name` with `threads` workers.
+struct StepTimes {
+  std::vector<double> sorted_ms;
+  Seconds simulated = 0.0;
+  [[nodiscard]] double quantile(double f) const {
+    return sorted_ms[static_cast<std::size_t>(f * static_cast<double>(sorted_ms.size() - 1))];
+  }
+};
+
+StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int threads) {
   // The world and parameters exactly as `travex explore --world` resolves them.
-  const auto [world, p] =
+  auto [world, p] =
       loadWorldWithParameters(ctx.source_dir + "/datasets/worlds/" + name, CommonOptions{});
+  p.set("threads", threads);
   robot::Explorer e(
       world, p, robot::ExplorerOptions::fromParameters(p, robot::ExplorationMethod::Proposed), 1);
-  std::vector<double> ms;
+  StepTimes t;
   for (bool more = true; more;) {
     const auto t0 = std::chrono::steady_clock::now();
     more = e.step();
-    ms.push_back(
+    t.sorted_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  std::vector<double> sorted = ms;
-  std::sort(sorted.begin(), sorted.end());
-  const auto quantile = [&](double f) {
-    return sorted[static_cast<std::size_t>(f * static_cast<double>(sorted.size() - 1))];
-  };
+  std::sort(t.sorted_ms.begin(), t.sorted_ms.end());
+  t.simulated = e.result().exploration_time;
+  return t;
+}
+
+/// One worker against the control period; with more hardware threads, the same exploration on
+/// all of them against the one-worker run (the slow modules' rounds: spatial information gain,
+/// GTSP distance matrix). The run is the same on any number of workers.
+std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::string& name) {
   const double period_ms = 1000.0 * robot::RobotInterface::kControlPeriod;
-  const auto over = static_cast<double>(
-      std::count_if(ms.begin(), ms.end(), [&](double v) { return v > period_ms; }));
-  const std::string run = name + " (" + formatNumber(e.result().exploration_time, 5) +
-                          " s simulated, " + std::to_string(ms.size()) + " steps)";
+  const StepTimes one = timeSteps(ctx, name, 1);
+  const auto over = [&](const StepTimes& t) {
+    return static_cast<double>(std::count_if(t.sorted_ms.begin(), t.sorted_ms.end(),
+                                             [&](double v) { return v > period_ms; }));
+  };
+  const std::string run = name + " (" + formatNumber(one.simulated, 5) + " s simulated, " +
+                          std::to_string(one.sorted_ms.size()) + " steps)";
+  const std::vector<std::pair<std::string, double>> quantiles{
+      {"median", 0.5}, {"p99", 0.99}, {"p99.9", 0.999}, {"max", 1.0}};
   std::vector<BenchResult> rows;
-  for (const auto& [label, f] : std::vector<std::pair<std::string, double>>{
-           {"median", 0.5}, {"p99", 0.99}, {"p99.9", 0.999}, {"max", 1.0}})
-    rows.push_back(
-        {name + " explorer step, " + label, quantile(f), "ms", "control period", period_ms, run});
-  rows.push_back({name + " steps longer than the control period", 100.0 * over / ms.size(), "%", "",
-                  0.0, formatNumber(over) + " of " + std::to_string(ms.size())});
+  for (const auto& [label, f] : quantiles)
+    rows.push_back({name + " explorer step, " + label, one.quantile(f), "ms", "control period",
+                    period_ms, run});
+  const double n = static_cast<double>(one.sorted_ms.size());
+  rows.push_back({name + " steps longer than the control period", 100.0 * over(one) / n, "%", "",
+                  0.0, formatNumber(over(one)) + " of " + std::to_string(one.sorted_ms.size())});
+  const int hw = resolveThreads(0);
+  if (hw < 2) return rows;
+  const StepTimes all = timeSteps(ctx, name, hw);
+  const std::string same =
+      all.simulated == one.simulated && all.sorted_ms.size() == one.sorted_ms.size()
+          ? "the same run"
+          : "A DIFFERENT RUN (a bug: the run must not depend on threads)";
+  const std::string workers = std::to_string(hw) + " workers";
+  for (const auto& [label, f] : quantiles)
+    if (f > 0.5)
+      rows.push_back({name + " explorer step, " + label + ", " + workers, all.quantile(f), "ms",
+                      "one worker", one.quantile(f), same});
+  rows.push_back({name + " steps longer than the control period, " + workers, 100.0 * over(all) / n,
+                  "%", "one worker", 100.0 * over(one) / n,
+                  formatNumber(over(all)) + " of " + std::to_string(all.sorted_ms.size())});
   return rows;
 }
 

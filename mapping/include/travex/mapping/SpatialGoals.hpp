@@ -36,9 +36,12 @@ struct SpatialGoalOptions {
   /// A representative is kept only if at least this many of the counting cells it observes are
   /// observed by no higher-gain kept goal (0 keeps every representative of Algorithm 3).
   int min_new_cells = 10;
+  /// Workers of computeInformationGain (0 = one per hardware thread); the gain does not depend
+  /// on it (each sensing cell's sum is one worker's).
+  int threads = 1;
 
-  /// From sensor_range, cluster_radius, cluster_min_cells, camera_height, gain_stride and
-  /// spatial_goal_min_new_cells.
+  /// From sensor_range, cluster_radius, cluster_min_cells, camera_height, gain_stride,
+  /// spatial_goal_min_new_cells and threads.
   static SpatialGoalOptions fromParameters(const Parameters& p);
 };
 

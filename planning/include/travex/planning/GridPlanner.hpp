@@ -88,11 +88,15 @@ class GridPlanner {
 
   /// D(i, j) = cost of the cheapest path sources[i] → targets[j] (Eq. 6): one Dijkstra per source
   /// that stops once every target is settled. +inf when targets[j] cannot be reached or either
-  /// end is invalid (never a made-up cost); 0 when sources[i] == targets[j] is valid.
+  /// end is invalid (never a made-up cost); 0 when sources[i] == targets[j] is valid. The
+  /// sources' searches run on `threads` workers (0 = one per hardware thread); the matrix does
+  /// not depend on their number.
   [[nodiscard]] Eigen::MatrixXd distanceMatrix(const std::vector<CellIndex>& sources,
-                                               const std::vector<CellIndex>& targets) const;
+                                               const std::vector<CellIndex>& targets,
+                                               int threads = 1) const;
   /// Square matrix among `sites` (sources = targets), e.g. the robot followed by the goal sites.
-  [[nodiscard]] Eigen::MatrixXd distanceMatrix(const std::vector<CellIndex>& sites) const;
+  [[nodiscard]] Eigen::MatrixXd distanceMatrix(const std::vector<CellIndex>& sites,
+                                               int threads = 1) const;
 
   /// Cheapest cost from `start` to every cell (full Dijkstra, no early exit), size (width,
   /// height); +inf where unreachable or invalid, all +inf for an invalid start.

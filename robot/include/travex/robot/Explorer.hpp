@@ -61,6 +61,10 @@ struct ExplorerOptions {
   /// With goal_commitment: keep a pursued spatial site whose representative moved beyond
   /// c_radius while the site itself still has information gain (and some spatial goal remains).
   bool keep_informative_site = true;
+  /// Workers of the GTSP distance matrix (the spatial information gain takes the `threads`
+  /// parameter through SpatialGoalOptions); 0 = one per hardware thread. The run does not
+  /// depend on it.
+  int threads = 1;
   static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
 };
 
@@ -116,7 +120,8 @@ inline constexpr double kMaxExplorationCells = 2e7;
 /// at 0.33 Hz; cost learning and goal identification at 0.1 Hz; goal sequencing and path
 /// planning at 1 Hz, only after the goal set changed or a goal was reached. Deterministic for a
 /// seed: the GTSP runs on an iteration budget. Not thread-safe; independent explorers may run in
-/// parallel threads.
+/// parallel threads. The `threads` parameter shares the spatial information gain and the GTSP
+/// distance matrix out among worker threads of step(); the run does not depend on it.
 class Explorer {
  public:
   /// Explores `world` with its simulated robot (a Simulator seeded with `seed`).

@@ -1,0 +1,87 @@
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "travex/core/Parallel.hpp"
+
+namespace {
+
+TEST(Parallel, ResolveThreadsTakesACountOrOnePerHardwareThread) {
+  EXPECT_EQ(travex::resolveThreads(1), 1);
+  EXPECT_EQ(travex::resolveThreads(5), 5);
+  const unsigned hw = std::thread::hardware_concurrency();
+  EXPECT_EQ(travex::resolveThreads(0), hw == 0 ? 1 : static_cast<int>(hw));
+  EXPECT_EQ(travex::resolveThreads(-3), travex::resolveThreads(0));
+}
+
+TEST(Parallel, EveryItemRunsOnceOnAWorkerBelowTheCount) {
+  for (int threads : {1, 2, 4, 0}) {
+    const std::size_t n = 1000;
+    std::vector<int> runs(n, 0);  // each item writes only its own entry
+    std::vector<std::size_t> worker_of(n, 99);
+    travex::parallelFor(n, threads, [&](std::size_t i, std::size_t w) {
+      ++runs[i];
+      worker_of[i] = w;
+    });
+    const auto workers = static_cast<std::size_t>(travex::resolveThreads(threads));
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(runs[i], 1) << "threads " << threads << ", item " << i;
+      ASSERT_LT(worker_of[i], workers);
+    }
+  }
+}
+
+TEST(Parallel, OneWorkerRunsTheItemsInOrderOnTheCallingThread) {
+  std::vector<std::size_t> order;
+  const auto caller = std::this_thread::get_id();
+  bool elsewhere = false;
+  travex::parallelFor(5, 1, [&](std::size_t i, std::size_t w) {
+    order.push_back(i + 10 * w);
+    elsewhere |= std::this_thread::get_id() != caller;
+  });
+  EXPECT_EQ(order, (std::vector<std::size_t>{0, 1, 2, 3, 4}));
+  EXPECT_FALSE(elsewhere);
+}
+
+TEST(Parallel, NoItemsCallNothingAndFewItemsStartFewWorkers) {
+  int calls = 0;
+  travex::parallelFor(0, 8, [&](std::size_t, std::size_t) { ++calls; });
+  EXPECT_EQ(calls, 0);
+  std::atomic<std::size_t> max_worker{0};
+  travex::parallelFor(2, 8, [&](std::size_t, std::size_t w) {
+    std::size_t m = max_worker.load();
+    while (w > m && !max_worker.compare_exchange_weak(m, w)) {
+    }
+  });
+  EXPECT_LT(max_worker.load(), 2u);
+}
+
+TEST(Parallel, AWorkersExceptionReachesTheCallerAfterEveryWorkerReturned) {
+  for (int threads : {1, 3}) {
+    std::atomic<int> running{0}, after_throw{0};
+    std::atomic<bool> thrown{false};
+    try {
+      travex::parallelFor(10000, threads, [&](std::size_t i, std::size_t) {
+        ++running;
+        if (thrown) ++after_throw;
+        if (i == 50) {
+          thrown = true;
+          --running;
+          throw std::runtime_error("item 50");
+        }
+        --running;
+      });
+      FAIL() << "no exception, threads " << threads;
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "item 50");
+    }
+    EXPECT_EQ(running.load(), 0);               // nobody still inside fn
+    EXPECT_LT(after_throw.load(), 10000 - 51);  // the hand-out stopped
+  }
+}
+
+}  // namespace
