@@ -606,9 +606,16 @@ void SpatialGoals::forEachObservable(const ElevationGrid& grid, const Layer& cel
 void SpatialGoals::walkObservable(const ElevationGrid& grid, const Layer& cell_gain,
                                   const CellIndex& from,
                                   const std::function<void(const CellIndex&, float, bool)>& visit) {
-  const auto& g = grid.geometry();
   if (!grid.isKnown(from)) return;
   preparePadded(grid, cell_gain, 1);
+  walkPrepared(grid, from, visit);
+}
+
+void SpatialGoals::walkPrepared(
+    const ElevationGrid& grid, const CellIndex& from,
+    const std::function<void(const CellIndex&, float, bool)>& visit) const {
+  const auto& g = grid.geometry();
+  if (!grid.isKnown(from)) return;
   const float h0 = grid.elevation()(from.x(), from.y());
   const float zo = h0 + static_cast<float>(options_.camera_height);
   const std::size_t base = paddedIndex(from.x() + pad_, from.y() + pad_);
@@ -799,19 +806,26 @@ std::vector<CellIndex> SpatialGoals::dropRedundant(const ElevationGrid& grid,
                                                    int min_new_cells) {
   if (goals.empty()) return goals;
   const GridGeometry& g = grid.geometry();
+  // The goals' observable cells, walked on `threads` workers from one preparation of the padded
+  // copies (each walk only reads them); then, in the goals' order, the cells no kept goal saw.
+  preparePadded(grid, cell_gain, 1);
+  std::vector<std::vector<std::size_t>> seen(goals.size());
+  parallelFor(goals.size(), options_.threads, [&](std::size_t k, std::size_t) {
+    walkPrepared(grid, sensingCell(grid, goals[k]), [&](const CellIndex& c, float, bool) {
+      seen[k].push_back(static_cast<std::size_t>(g.linear(c)));
+    });
+  });
   std::vector<std::uint8_t> covered(static_cast<std::size_t>(g.width) * g.height, 0);
   std::vector<std::size_t> fresh;
   std::vector<CellIndex> kept;
-  for (const auto& goal : goals) {
+  for (std::size_t k = 0; k < goals.size(); ++k) {
     fresh.clear();
-    forEachObservable(grid, cell_gain, sensingCell(grid, goal), [&](const CellIndex& c, float) {
-      const auto i = static_cast<std::size_t>(g.linear(c));
+    for (const std::size_t i : seen[k])
       if (!covered[i]) fresh.push_back(i);
-    });
     // The best goal always stays, so a filter stricter than c_min_cells cannot end exploration.
     if (!kept.empty() && static_cast<int>(fresh.size()) < min_new_cells) continue;
     for (const auto i : fresh) covered[i] = 1;
-    kept.push_back(goal);
+    kept.push_back(goals[k]);
   }
   return kept;
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "Bench.hpp"
+#include "travex/core/Parallel.hpp"
 #include "travex/core/Random.hpp"
 #include "travex/mapping/ElevationGrid.hpp"
 #include "travex/mapping/SpatialGoals.hpp"
@@ -195,6 +196,24 @@ void runProfile(const std::string& name, double resolution, double sensor_range,
                   1e3 * t_naive, note});
   rows.push_back({"cell gain I_cell (Eq. 10) " + name, 1e3 * t_cell, "ms", "", 0.0,
                   "target: identify < 100 ms on one core"});
+  // The same identification on every hardware thread (the `threads` parameter) against one.
+  const int hw = resolveThreads(0);
+  if (hw < 2) return;
+  SpatialGoalOptions all_opt = opt;
+  all_opt.threads = hw;
+  SpatialGoals all(all_opt);
+  const double t_all = measureSeconds(
+      "identify " + name + " threads",
+      [&] {
+        g_sink = static_cast<float>(
+            all.identify(layout.grid, layout.candidates, mapping::kNoBounds).size());
+      },
+      min_time);
+  const bool same = (all.informationGain() == goals.informationGain()).all();
+  rows.push_back(
+      {"identify " + name + ", " + std::to_string(hw) + " workers", 1e3 * t_all, "ms", "one worker",
+       1e3 * t_identify,
+       same ? "the same gain" : "A DIFFERENT GAIN (a bug: it must not depend on threads)"});
 }
 
 /// The 1-minute load average: wall-clock figures on a shared machine are only meaningful with it.

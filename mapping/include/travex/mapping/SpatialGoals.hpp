@@ -180,6 +180,10 @@ class SpatialGoals {
   /// forEachObservable, also telling each cell whether its ray crossed no counting unknown cell.
   void walkObservable(const ElevationGrid& grid, const Layer& cell_gain, const CellIndex& from,
                       const std::function<void(const CellIndex&, float, bool)>& visit);
+  /// walkObservable on the padded copies of the last preparePadded(grid, cell_gain, 1): reads
+  /// only, so several walks may run at once.
+  void walkPrepared(const ElevationGrid& grid, const CellIndex& from,
+                    const std::function<void(const CellIndex&, float, bool)>& visit) const;
   void prepareRays(double radius_cells, double resolution);
   void preparePadded(const ElevationGrid& grid, const Layer& cell_gain, int stride);
   /// r_sensor in cells, bounded by the grid's diagonal.
