@@ -221,6 +221,11 @@ TerrainRules TerrainRules::parse(const YAML::Node& y, const std::string& source)
       if (r.rules[j].terrain.id == tt.id)
         ctx.fail(label + ": id " + std::to_string(tt.id) + " is already used by terrains[" +
                  std::to_string(j) + "] (" + r.rules[j].terrain.name + "); ids must be unique");
+    if (tt.name.empty()) ctx.fail(w + ".name: a terrain needs a name");
+    for (std::size_t j = 0; j < r.rules.size(); ++j)
+      if (r.rules[j].terrain.name == tt.name)
+        ctx.fail(label + ": the name is already used by terrains[" + std::to_string(j) +
+                 "]; names must be unique (the world's reports key terrains by name)");
     const YAML::Node sp = ctx.require(t, w, "speed");
     ctx.map(sp, w + ".speed");
     tt.speed.assign(r.gaits.size(), std::numeric_limits<double>::quiet_NaN());

@@ -425,7 +425,11 @@ void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   }
   if (s.terrains.empty()) ctx.fail("'terrains' must be a non-empty list");
   std::set<int> ids;
+  names.clear();
   for (const TerrainType& t : s.terrains) {
+    // Reports key terrains by name (evaluate's per-terrain costs, gait choice), as gaits.
+    if (t.name.empty()) ctx.fail("a terrain has an empty name");
+    if (!names.insert(t.name).second) ctx.fail("terrain '" + t.name + "' is declared twice");
     if (t.id < 0 || t.id > 255)
       ctx.fail("terrain '" + t.name + "': id " + std::to_string(t.id) + " is outside 0..255");
     if (!ids.insert(t.id).second)

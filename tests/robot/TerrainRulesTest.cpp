@@ -103,6 +103,15 @@ default: 1
 )");
   EXPECT_NE(e.find("terrains[1] (b)"), std::string::npos) << e;
   EXPECT_NE(e.find("already used by terrains[0] (a)"), std::string::npos) << e;
+  // Two rules with one name: the world's reports would merge them.
+  e = errorOf(head + R"(terrains:
+  - {id: 1, name: turf, speed: {fast: 0.1, tall: 1}}
+  - {id: 2, name: turf, speed: {fast: 0.2, tall: 1}}
+default: 1
+)");
+  EXPECT_NE(e.find("terrains[1] (turf): the name is already used by terrains[0]"),
+            std::string::npos)
+      << e;
   // A terrain without a speed for every gait.
   e = errorOf(head + "terrains:\n  - {id: 0, name: a, speed: {fast: 1}}\ndefault: 0\n");
   EXPECT_NE(e.find("no speed for gait 'tall'"), std::string::npos) << e;

@@ -548,6 +548,22 @@ TEST(World, ErrorMissingFilesAndBadValues) {
     t.saveYaml();
     expectInvalid(t.dir(), {"not a fraction in [0, 1]"});
   }
+  {
+    // Reports key terrains by name (evaluate's per-terrain costs): two terrains of one name
+    // would be one entry.
+    BrokenTiny t;
+    t.yaml()["terrains"][1]["name"] = t.yaml()["terrains"][0]["name"].as<std::string>();
+    t.saveYaml();
+    expectInvalid(t.dir(),
+                  {"world.yaml", "terrain '" + t.yaml()["terrains"][0]["name"].as<std::string>() +
+                                     "' is declared twice"});
+  }
+  {
+    BrokenTiny t;
+    t.yaml()["terrains"][0]["name"] = "";
+    t.saveYaml();
+    expectInvalid(t.dir(), {"world.yaml", "a terrain has an empty name"});
+  }
   expectInvalid("/nonexistent/world", {"/nonexistent/world", "does not exist"});
 }
 
