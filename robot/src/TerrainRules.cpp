@@ -64,6 +64,10 @@ struct Ctx {
   }
   std::string string(const YAML::Node& n, const std::string& where) const {
     if (!n.IsScalar()) fail("'" + where + "' must be a string");
+    // Names end up in one-line messages, figure titles and world.yaml: no newline or tab.
+    for (const char c : n.Scalar())
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        fail("'" + where + "' holds a control character (a newline or tab)");
     return n.Scalar();
   }
   double numberOr(const YAML::Node& map, const std::string& where, const std::string& key,

@@ -103,6 +103,10 @@ default: 1
 )");
   EXPECT_NE(e.find("terrains[1] (b)"), std::string::npos) << e;
   EXPECT_NE(e.find("already used by terrains[0] (a)"), std::string::npos) << e;
+  // A name with a newline would split the one-line messages that name it.
+  e = errorOf(head + "terrains:\n  - {id: 0, name: \"two\\nlines\", speed: {fast: 1, tall: 1}}\n" +
+              "default: 0\n");
+  EXPECT_NE(e.find("'terrains[0].name' holds a control character"), std::string::npos) << e;
   // Two rules with one name: the world's reports would merge them.
   e = errorOf(head + R"(terrains:
   - {id: 1, name: turf, speed: {fast: 0.1, tall: 1}}

@@ -564,6 +564,19 @@ TEST(World, ErrorMissingFilesAndBadValues) {
     t.saveYaml();
     expectInvalid(t.dir(), {"world.yaml", "a terrain has an empty name"});
   }
+  {
+    // A newline in a name would split every one-line message that names the world.
+    BrokenTiny t;
+    t.yaml()["name"] = "two\nlines";
+    t.saveYaml();
+    expectInvalid(t.dir(), {"world.yaml", "'name' holds a control character"});
+  }
+  {
+    BrokenTiny t;
+    t.yaml()["terrains"][1]["name"] = "turf\tgreen";
+    t.saveYaml();
+    expectInvalid(t.dir(), {"world.yaml", "a terrain name holds a control character"});
+  }
   expectInvalid("/nonexistent/world", {"/nonexistent/world", "does not exist"});
 }
 
