@@ -24,6 +24,7 @@ endif()
 # of them at start-up (0.3 s for `travex gtsp` on an idle core, docs/bench/gtsp.md).
 add_link_options("LINKER:--as-needed")
 
+include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
 include(cmake/TravexModule.cmake)
 
@@ -35,6 +36,7 @@ add_subdirectory(planning)
 add_subdirectory(robot)
 add_subdirectory(tools)
 add_subdirectory(datasets)
+include(cmake/TravexInstall.cmake)
 
 if(TRAVEX_BUILD_TESTS)
   enable_testing()

@@ -1,4 +1,5 @@
 # All dependencies are Debian 12 packages (tools/install-deps.sh installs them). REQUIRED: fail loudly.
+# An installed travex finds again, in cmake/travexConfig.cmake.in, those its libraries link.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -13,12 +14,23 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # crc32 for the world PNGs' chunk check
 find_package(benchmark REQUIRED)
 
+# The wrappers below go into the installed travexTargets.cmake as travex::<name>, with the
+# values of these variables on this machine: absolute Debian paths (/usr/include,
+# /usr/lib/x86_64-linux-gnu/lib*.so, -l flags) and imported targets (pcl_common, VTK::…,
+# console_bridge::console_bridge) that the installed config's find_dependency calls create again.
+# The modules link PCL and rosbag privately, so an installed consumer sees only their libraries.
+function(travex_install_helper target name)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS ${target} EXPORT travexTargets)
+endfunction()
+
 # OctoMap exports variables only: wrap them in an imported target.
 if(NOT TARGET travex_octomap)
   add_library(travex_octomap INTERFACE)
   target_include_directories(travex_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
   target_link_libraries(travex_octomap INTERFACE ${OCTOMAP_LIBRARIES})
   add_library(travex::octomap ALIAS travex_octomap)
+  travex_install_helper(travex_octomap octomap)
 endif()
 
 # PCL exports variables too; keep its include paths and definitions on one interface target that
@@ -28,6 +40,7 @@ if(NOT TARGET travex_pcl)
   target_include_directories(travex_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
   target_link_libraries(travex_pcl INTERFACE ${PCL_LIBRARIES})
   add_library(travex::pcl ALIAS travex_pcl)
+  travex_install_helper(travex_pcl pcl)
 endif()
 
 if(TARGET yaml-cpp::yaml-cpp)
@@ -57,4 +70,5 @@ if(NOT TARGET travex_rosbag)
   target_link_libraries(travex_rosbag INTERFACE ${rosbag_storage_LIBRARIES} ${roslz4_LIBRARIES}
                         ${sensor_msgs_LIBRARIES} console_bridge::console_bridge)
   add_library(travex::rosbag ALIAS travex_rosbag)
+  travex_install_helper(travex_rosbag rosbag)
 endif()
