@@ -23,3 +23,25 @@ foreach(mod core perception mapping learning planning robot tools)
     TRAVEX_EXE="$<TARGET_FILE:travex>")
   gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The installed package (cmake/TravexInstall.cmake): `cmake --install` into a fresh prefix under
+# the build folder, then tests/install-consumer configured with find_package(travex), built
+# (-j2, ccache when this build uses it) and run. Needs the whole build (the install copies the
+# executables too); about a minute on two cores.
+add_test(NAME InstallConsumer.FindPackageBuildsAndRuns
+         COMMAND ${CMAKE_COMMAND}
+                 -DTRAVEX_BUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DTRAVEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install-consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer
+                 -DPACKAGE_SUBDIR=${TRAVEX_INSTALL_CMAKEDIR}
+                 -DWORLD_DIR=${PROJECT_SOURCE_DIR}/datasets/worlds/tiny
+                 "-DGENERATOR=${CMAKE_GENERATOR}"
+                 -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DC_COMPILER=${CMAKE_C_COMPILER}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -DCONFIG=$<CONFIG>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install-consumer/RunInstallConsumer.cmake)
+set_tests_properties(InstallConsumer.FindPackageBuildsAndRuns PROPERTIES LABELS install
+                     TIMEOUT 600)
