@@ -36,9 +36,10 @@ GriddedClouds gridClouds(const std::vector<fs::path>& paths, const Parameters& p
   // a rotated lattice and take their height variance along the wrong axis.
   in.pose = options.T_map_sensor;
   in.transform = options.T_out_map;
-  if (options.sensor_origin)
-    in.sensor_origin = options.T_out_map ? Position3(*options.T_out_map * *options.sensor_origin)
-                                         : *options.sensor_origin;
+  // CloudInputs takes the ray origin in the frame its transforms lead to (here the output
+  // frame), where `travex map` takes its --sensor-origin: given there, it is not moved by
+  // T_out_map.
+  in.sensor_origin = options.sensor_origin;
   in.local_origin = options.output_origin;
   if (options.bounds) {  // as `travex map --bounds`: a crop of the points, z open
     const double inf = std::numeric_limits<double>::infinity();

@@ -1,6 +1,7 @@
 // travex evaluate end to end: a tiny exploration's map against its world, a real cloud against
 // itself shifted by a known transform, real frames against themselves under pitched poses (the
-// reference gridded exactly as `travex map` grids it), and bad input.
+// reference gridded exactly as `travex map` grids it, with its --noise-model, --max-range and
+// --sensor-origin), and bad input.
 
 #include <gtest/gtest.h>
 
@@ -220,6 +221,34 @@ TEST(EvaluateCommand, ARealFrameUnderAPitchedPoseAgainstItselfIsExact) {
             uncropped.map["cells_known"].get<int>());
 }
 
+// --sensor-origin as map's: the reference's ray origin, in the map's frame (after --transform,
+// before the local shift). It moves nothing but the --max-range crop (the reference is gridded
+// without an octree), so a map made with --sensor-origin and --max-range equals its own cloud
+// gridded with both; with the cloud's recorded origin (the camera, 1 m up) the crop is another
+// sphere. Until --sensor-origin was added, evaluate refused the flag and such a map could not be
+// compared with its own reference gridded the same way.
+TEST(EvaluateCommand, ARangeCroppedMapFromASensorOriginAgainstItselfIsExact) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  test::TempDir tmp;
+  const std::string readme = "0,0,1,0.326505576,-0.627211375,0.627211375,-0.326505576";
+  const std::vector<std::string> flags = {"--max-range", "1.5", "--sensor-origin", "0.5,0.3,1.2"};
+  const SelfComparison same = compareWithItself(tmp, "origin", kMilk, readme, flags, flags);
+  expectIdentical(same, "--max-range 1.5 --sensor-origin 0.5,0.3,1.2");
+  EXPECT_EQ(same.evaluation["reference_sensor_origin"], "--sensor-origin");
+  EXPECT_EQ(same.evaluation["reference_sensor_origin_m"], json({0.5, 0.3, 1.2}));
+  // The same crop from the recorded origin: other cells, other elevations.
+  const SelfComparison recorded =
+      compareWithItself(tmp, "recorded", kMilk, readme, flags, {"--max-range", "1.5"});
+  ASSERT_FALSE(recorded.evaluation.is_null());
+  EXPECT_EQ(recorded.evaluation["reference_sensor_origin"], "recorded");
+  EXPECT_NE(recorded.evaluation["footprint_cells"], recorded.map["cells_known"]);
+  EXPECT_GT(recorded.evaluation["elevation_error"]["max_abs"].get<double>(), 1e-4);
+  // Without --max-range the origin changes nothing in the reference.
+  const SelfComparison unranged =
+      compareWithItself(tmp, "unranged", kMilk, readme, {}, {"--sensor-origin", "0.5,0.3,1.2"});
+  expectIdentical(unranged, "--sensor-origin without --max-range");
+}
+
 TEST(EvaluateCommand, ARealSenseFrameUnderARotatedPoseAgainstItselfIsExact) {
   if (!fs::exists(kBag)) GTEST_SKIP() << "test data missing: " << kBag;
   test::TempDir tmp;
@@ -259,6 +288,16 @@ TEST(EvaluateCommand, BadInputIsExitTwoWithOneLine) {
       {{"evaluate", "--map", tmp.path().string(), "--world", kTiny.string(), "--max-range", "3",
         "--out", out},
        "--max-range: applies to --reference"},
+      // --sensor-origin is parsed and refused as map's, naming the flag.
+      {{"evaluate", "--map", tmp.path().string(), "--reference", kCloud, "--sensor-origin", "1,2",
+        "--out", out},
+       "--sensor-origin: expected 3 comma-separated numbers, got 2"},
+      {{"evaluate", "--map", tmp.path().string(), "--reference", kCloud, "--sensor-origin",
+        "0,inf,0", "--out", out},
+       "--sensor-origin: 'inf' is not finite"},
+      {{"evaluate", "--map", tmp.path().string(), "--world", kTiny.string(), "--sensor-origin",
+        "0,0,1", "--out", out},
+       "--sensor-origin: applies to --reference"},
   };
   for (const auto& c : cases) {
     const auto r = runTravex(c.args);

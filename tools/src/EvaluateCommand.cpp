@@ -70,6 +70,10 @@ class EvaluateCommand : public Command {
     app.add_option("--max-range", max_range_,
                    "drop reference points farther than this from their sensor [m], as travex map "
                    "--max-range cropped the map's");
+    addSensorOriginFlag(app, sensor_origin_,
+                        ", as travex map --sensor-origin; the map frame is the evaluated map's "
+                        "(after --transform), and the reference is gridded without ray casting, "
+                        "so the origin moves only the --max-range crop");
     opts_.add(app, "out/evaluate", false);
   }
 
@@ -88,8 +92,11 @@ class EvaluateCommand : public Command {
       throw InvalidConfig("--transform: applies to --reference clouds only");
     if (noise_model_ && !world_.empty())
       throw InvalidConfig("--noise-model: applies to --reference clouds only");
+    if (sensor_origin_ && !world_.empty())
+      throw InvalidConfig("--sensor-origin: applies to --reference clouds only");
     std::optional<Eigen::Affine3d> transform;
     if (transform_) transform = parsePoseFlag(*transform_, "--transform");
+    const std::optional<Position3> sensor_origin = parseSensorOriginFlag(sensor_origin_);
 
     // 2. Inputs: the map, then the reference (world or clouds).
     const fs::path grid_folder = gridFolder(map_);
@@ -123,6 +130,7 @@ class EvaluateCommand : public Command {
       o.T_out_map = transform;
       if (noise_model_) o.noise_model = *noise_model_;
       if (max_range_) o.max_range = *max_range_;
+      o.sensor_origin = sensor_origin;
       o.output_origin = grid.local_origin;
       o.lattice_origin = grid.geometry.origin;  // the reference on the map's own cells
       o.progress = opts_.showProgress();
@@ -146,6 +154,11 @@ class EvaluateCommand : public Command {
       head["reference_noise_model"] = ref.noise_model;
       if (transform_) head["transform"] = *transform_;
       if (max_range_) head["reference_max_range_m"] = *max_range_;
+      // As `travex map`'s summary `sensor_origin` says where its rays came from.
+      head["reference_sensor_origin"] = sensor_origin ? "--sensor-origin" : "recorded";
+      if (sensor_origin)
+        head["reference_sensor_origin_m"] = {sensor_origin->x(), sensor_origin->y(),
+                                             sensor_origin->z()};
       noteNoiseModel(grid_folder, ref.noise_model);
     }
 
@@ -210,7 +223,7 @@ class EvaluateCommand : public Command {
 
   std::string map_, world_;
   std::vector<std::string> references_;
-  std::optional<std::string> model_, transform_, noise_model_;
+  std::optional<std::string> model_, transform_, noise_model_, sensor_origin_;
   std::optional<double> max_range_;
   CommonOptions opts_;
 };

@@ -54,9 +54,7 @@ class MapCommand : public Command {
     app.add_option("--pose", pose_,
                    "sensor pose in the map frame T_map_sensor: x,y,z,qw,qx,qy,qz; replaces a "
                    "PCD VIEWPOINT or a scan's own pose");
-    app.add_option("--sensor-origin", sensor_origin_,
-                   "ray-casting origin x,y,z [m] (map frame, in the inputs' own coordinates, "
-                   "before any local-origin shift)");
+    addSensorOriginFlag(app, sensor_origin_);
     app.add_option("--max-range", max_range_,
                    "drop points farther than this from the sensor [m]; recordings are not "
                    "range-cropped otherwise");
@@ -88,10 +86,7 @@ class MapCommand : public Command {
     in.scan_period = 2.0 * params.get("scanning_duration") + 1.0;
     in.filter = perception::FrameFilter::Options::fromParameters(params);
     if (pose_) in.pose = parsePoseFlag(*pose_, "--pose");
-    if (sensor_origin_) {
-      const auto v = parseNumberList(*sensor_origin_, 3, "--sensor-origin");
-      in.sensor_origin = Position3(v[0], v[1], v[2]);
-    }
+    in.sensor_origin = parseSensorOriginFlag(sensor_origin_);
     if (max_range_) {
       if (!(std::isfinite(*max_range_) && *max_range_ > 0.0))
         throw InvalidConfig("--max-range: must be a positive number of metres, got " +

@@ -50,9 +50,7 @@ class WorldCommand : public Command {
     app.add_option("--pose", pose_,
                    "sensor pose in the map frame x,y,z,qw,qx,qy,qz, replacing the clouds' own "
                    "(as travex map --pose)");
-    app.add_option("--sensor-origin", sensor_origin_,
-                   "ray-casting origin x,y,z [m] (map frame, in the inputs' own coordinates, "
-                   "before any local-origin shift)");
+    addSensorOriginFlag(app, sensor_origin_);
     app.add_option("--max-range", max_range_, "drop points farther than this from the sensor [m]");
     app.add_option("--noise-model", noise_model_,
                    "height noise: auto (organized frames: depth camera D435, others: constant "
@@ -91,10 +89,7 @@ class WorldCommand : public Command {
     o.progress = opts_.showProgress();
     o.noise_model = noise_model_;
     if (pose_) o.T_map_sensor = parsePoseFlag(*pose_, "--pose");
-    if (sensor_origin_) {
-      const auto v = parseNumberList(*sensor_origin_, 3, "--sensor-origin");
-      o.sensor_origin = Position3(v[0], v[1], v[2]);
-    }
+    o.sensor_origin = parseSensorOriginFlag(sensor_origin_);
     if (max_range_) {
       if (!(std::isfinite(*max_range_) && *max_range_ > 0.0))
         throw InvalidConfig("--max-range: must be a positive number of metres");

@@ -21,7 +21,10 @@ struct CloudGridOptions {
   /// `--pose` of `world` (as `travex map --pose`): the sensor's pose in the map frame, replacing
   /// each input's own pose (PCD VIEWPOINT, PTX/E57 scan pose). None: the inputs' own frames.
   std::optional<Eigen::Affine3d> T_map_sensor;
-  /// [m] `--sensor-origin`: the ray-casting origin, unshifted map frame (before T_out_map).
+  /// [m] `--sensor-origin`: the ray-casting origin, replacing the inputs' recorded ones, in the
+  /// frame the points are gridded in, unshifted: the map frame of `world --pose`, the output frame
+  /// (after T_out_map) of `evaluate --transform`, as `travex map --sensor-origin` is in the frame
+  /// of its map. Without an octree it matters only as the point `max_range` measures from.
   std::optional<Position3> sensor_origin;
   /// `evaluate --transform`: a rigid transform of the map frame (the inputs' own frames or
   /// T_map_sensor's) into the output frame, p_out = T_out_map·p_map − output_origin. It is
