@@ -164,12 +164,12 @@ World buildWorld(const mapping::ElevationGrid& grid, const TerrainRules& rules,
   s.robot = rules.robot;
   s.profile = rules.profile ? *rules.profile : "small";
   s.parameters = rules.parameters;
-  if (options.local_origin.norm() > 0.0) {
-    s.extra = YAML::Node(YAML::NodeType::Map);
-    YAML::Node lo(YAML::NodeType::Sequence);
-    for (int k = 0; k < 3; ++k) lo.push_back(options.local_origin[k]);
-    s.extra["local_origin"] = lo;
-  }
+  // Always recorded, zeros for an unshifted frame (as `travex map` records its local_origin), so
+  // a world says which frame it is in rather than leaving readers to assume one.
+  s.extra = YAML::Node(YAML::NodeType::Map);
+  YAML::Node lo(YAML::NodeType::Sequence);
+  for (int k = 0; k < 3; ++k) lo.push_back(options.local_origin[k]);
+  s.extra["local_origin"] = lo;
   try {
     World w = World::create(std::move(s), std::move(colors), std::move(z), std::move(terrain),
                             rules.source);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <vector>
 
 #include "travex/core/Error.hpp"
 #include "travex/robot/WorldBuilder.hpp"
@@ -133,6 +134,24 @@ TEST(WorldBuilder, WithoutFillingEveryHoleIsAnObstacleAndTheSavedWorldLoadsBack)
   EXPECT_EQ(back.colors(), w.colors());
   EXPECT_EQ(back.start().position, w.start().position);
   EXPECT_DOUBLE_EQ(back.spec().extra["local_origin"][0].as<double>(), 1000.0);
+  fs::remove_all(dir);
+}
+
+// extra.local_origin is always written, zeros for an unshifted frame (as `travex map` records
+// its local_origin), so a world says which frame it is in. It used to be written only when the
+// clouds had been shifted.
+TEST(WorldBuilder, AnUnshiftedWorldRecordsAZeroLocalOrigin) {
+  const TerrainRules rules = TerrainRules::parse(YAML::Load(kRules), "rules.yaml");
+  const World w = buildWorld(handMadeGrid(), rules, options());
+  const YAML::Node& extra = w.spec().extra;
+  ASSERT_TRUE(extra && extra.IsMap() && extra["local_origin"]) << "no extra.local_origin";
+  EXPECT_EQ(extra["local_origin"].as<std::vector<double>>(), (std::vector<double>{0, 0, 0}));
+  const fs::path dir = fs::temp_directory_path() / ("travex-wb0-" + std::to_string(::getpid()));
+  w.save(dir);
+  const World back = World::load(dir);
+  ASSERT_TRUE(back.spec().extra && back.spec().extra["local_origin"]);
+  EXPECT_EQ(back.spec().extra["local_origin"].as<std::vector<double>>(),
+            (std::vector<double>{0, 0, 0}));
   fs::remove_all(dir);
 }
 

@@ -1,16 +1,20 @@
 // travex world end to end: worlds built from the real pcl_rgbd and E57 samples load, validate
-// with ../shared/tools/validate_world.py, are explored, and evaluate against their own truth;
-// bad rules files and inputs are exit 2 with one line.
+// with ../shared/tools/validate_world.py, are explored, evaluate against their own truth and
+// record their local origin (old worlds without it evaluate alike); bad rules files and inputs
+// are exit 2 with one line.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "RunTravex.hpp"
 
@@ -132,6 +136,22 @@ TEST(WorldCommand, AWorldFromARealRgbdFrameLoadsAndIsExplored) {
   expectValidWorld(tmp.path() / "world");
 }
 
+/// `travex map` and `travex world` of the milk frame under kMilkPose and one --bounds crop, into
+/// `map` and `world` (rules in tmp); whether both succeeded (a failure is reported).
+bool mapAndWorldOfACrop(const test::TempDir& tmp, const std::string& map,
+                        const std::string& world) {
+  const fs::path rules = tmp.path() / "rules.yaml";
+  test::writeFile(rules, std::string(kGaitsRobot) + kTerrains);
+  const std::string crop = "0.52,-0.93,1.93,0.91";
+  auto r = runTravex({"map", kMilk, "--pose", kMilkPose, "--bounds", crop, "--out", map});
+  EXPECT_EQ(r.code, 0) << r.err;
+  if (r.code != 0) return false;
+  r = runTravex({"world", "--from", kMilk, "--pose", kMilkPose, "--bounds", crop, "--terrain-rules",
+                 rules.string(), "--out", world});
+  EXPECT_EQ(r.code, 0) << r.err;
+  return r.code == 0;
+}
+
 // world --from grids as `travex map` does, --bounds included (a crop of the points, not only of
 // the grid): under the same pose and crop, the world's measured cells are the map's, up to half
 // the elevation PNG's step (elevation_scale). Before, points outside the crop in its edge cells
@@ -139,16 +159,9 @@ TEST(WorldCommand, AWorldFromARealRgbdFrameLoadsAndIsExplored) {
 TEST(WorldCommand, AWorldIsGriddedAsTheMapUnderTheSamePoseAndCrop) {
   if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
   test::TempDir tmp;
-  const fs::path rules = tmp.path() / "rules.yaml";
-  test::writeFile(rules, std::string(kGaitsRobot) + kTerrains);
-  const std::string crop = "0.52,-0.93,1.93,0.91";
   const std::string map = tmp.file("map"), world = tmp.file("world"), ev = tmp.file("evaluate");
-  auto r = runTravex({"map", kMilk, "--pose", kMilkPose, "--bounds", crop, "--out", map});
-  ASSERT_EQ(r.code, 0) << r.err;
-  r = runTravex({"world", "--from", kMilk, "--pose", kMilkPose, "--bounds", crop, "--terrain-rules",
-                 rules.string(), "--out", world});
-  ASSERT_EQ(r.code, 0) << r.err;
-  r = runTravex({"evaluate", "--map", map, "--world", world, "--out", ev});
+  ASSERT_TRUE(mapAndWorldOfACrop(tmp, map, world));
+  const auto r = runTravex({"evaluate", "--map", map, "--world", world, "--out", ev});
   ASSERT_EQ(r.code, 0) << r.err;
   const json m = readJson(fs::path(map) / "summary.json");
   const json w = readJson(fs::path(world) / "summary.json");
@@ -159,6 +172,41 @@ TEST(WorldCommand, AWorldIsGriddedAsTheMapUnderTheSamePoseAndCrop) {
   const double step = w["elevation_scale"].get<double>();
   EXPECT_LE(e["elevation_error"]["max_abs"].get<double>(), 0.5 * step + 1e-6);
   EXPECT_LT(e["color_error_mean"].get<double>(), 0.01);
+}
+
+// world.yaml always records extra.local_origin, zeros when the clouds were not shifted (it was
+// written only for shifted ones); evaluate reads a world without it, as written before, as one
+// at the zero origin.
+TEST(WorldCommand, AnUnshiftedWorldRecordsAZeroLocalOriginAndOldWorldsEvaluateAlike) {
+  if (!fs::exists(kMilk)) GTEST_SKIP() << "test data missing: " << kMilk;
+  test::TempDir tmp;
+  const std::string map = tmp.file("map"), world = tmp.file("world"), old = tmp.file("old");
+  ASSERT_TRUE(mapAndWorldOfACrop(tmp, map, world));
+  const YAML::Node y = YAML::LoadFile(world + "/world.yaml");
+  ASSERT_TRUE(y["extra"] && y["extra"]["local_origin"]) << test::slurp(world + "/world.yaml");
+  EXPECT_EQ(y["extra"]["local_origin"].as<std::vector<double>>(), (std::vector<double>{0, 0, 0}));
+  EXPECT_EQ(readJson(fs::path(world) / "summary.json")["local_origin"], json({0.0, 0.0, 0.0}));
+
+  // The same world as an older travex wrote it: no extra: at all.
+  fs::copy(world, old, fs::copy_options::recursive);
+  std::istringstream lines(test::slurp(world + "/world.yaml"));
+  std::string without, line;
+  while (std::getline(lines, line))
+    if (line.rfind("extra:", 0) != 0) without += line + "\n";
+  test::writeFile(old + "/world.yaml", without);
+  ASSERT_FALSE(YAML::LoadFile(old + "/world.yaml")["extra"]);
+  json e[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string ev = tmp.file("evaluate-" + std::to_string(k));
+    const auto r = runTravex({"evaluate", "--map", map, "--world", k ? old : world, "--out", ev});
+    ASSERT_EQ(r.code, 0) << r.err;
+    e[k] = readJson(fs::path(ev) / "summary.json");
+  }
+  EXPECT_GT(e[0]["elevation_error"]["cells"].get<int>(), 500);
+  for (const char* key :
+       {"coverage", "overlap_cells", "elevation_error", "passability", "color_error_mean"})
+    EXPECT_EQ(e[0][key], e[1][key]) << key;
+  expectValidWorld(world);
 }
 
 TEST(WorldCommand, AWorldFromAnE57ScanLoadsAndIsExplored) {

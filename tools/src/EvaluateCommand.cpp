@@ -109,7 +109,8 @@ class EvaluateCommand : public Command {
       auto [world, p] = loadWorldWithParameters(world_, opts_);
       params = p;
       // Both in one frame: a map's local origin places it back; a world written by
-      // `travex world` from shifted clouds records its own under extra.local_origin.
+      // `travex world` records its own under extra.local_origin (older and hand-made worlds
+      // have none: unshifted).
       map.geometry.origin += grid.local_origin.head<2>() - worldLocalOrigin(*world);
       std::optional<robot::NavigationModel> model;
       const std::string model_source =

@@ -35,7 +35,8 @@ struct WorldBuildOptions {
   double fill_distance = 0.15;       ///< [m] reach of the hole interpolation (> 0; 0 = no filling)
   double obstacle_roughness = 0.25;  ///< ρ_obstacle [m] of the built world (wall steps)
   double hist_radius = 0.25;         ///< r_hist [m] of the descriptors the rules read
-  Eigen::Vector3d local_origin = Eigen::Vector3d::Zero();  ///< recorded under extra: when ≠ 0
+  /// [m] the gridded frame's local origin, recorded as extra.local_origin (zeros: unshifted)
+  Eigen::Vector3d local_origin = Eigen::Vector3d::Zero();
 };
 
 /// What was built: per-rule cell counts and how the cells came about.
