@@ -1,6 +1,7 @@
 // travex experiment on the tiny world: report.json and report.md as cli.md gives them, the
 // model-free baseline and oracle once per seed, the figures, --resume, exit 2 with one line on
-// bad input, and what a signal to the experiment or to one of its runs does.
+// bad input, what a signal to the experiment or to one of its runs does, and the progress bar's
+// last line (no "done" when a run failed or the experiment was stopped).
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -432,6 +433,32 @@ TEST_F(ExperimentCommand, AFailedRunMakesTheExitCodeOneAndTheReportKeepsTheRest)
   expectStats(rep["tours"]["tour1"]["oracle"]["total_s"], 0, "oracle");
 }
 
+namespace {
+/// The last line of the progress bar `label` in `err` (its updates are separated by '\r').
+std::string lastProgressLine(const std::string& err, const std::string& label) {
+  const auto at = err.rfind("\r" + label + ": ");
+  if (at == std::string::npos) return "";
+  const auto end = err.find('\n', at);
+  return err.substr(at + 1, end == std::string::npos ? std::string::npos : end - at - 1);
+}
+}  // namespace
+
+TEST_F(ExperimentCommand, AFailedRunEndsTheProgressWithoutDone) {
+  // As above, with --progress: the bar ended "experiment runs: done" before the line saying that
+  // a run failed; it now says how many of the runs finished.
+  const fs::path out = dir_ / "progress";
+  fs::create_directories(out / "runs" / "oracle-1");
+  travex::test::writeFile(out / "runs" / "oracle-1" / "tour-tour1", "in the way\n");
+  const RunResult r =
+      runTravex({"experiment", "--world", kTiny.string(), "--runs", "1", "--methods", "proposed",
+                 "--jobs", "2", "--progress", "--out", out.string()});
+  EXPECT_EQ(r.code, 1) << r.err;
+  const std::string last = lastProgressLine(r.err, "experiment runs");
+  EXPECT_EQ(last.find("done"), std::string::npos) << r.err;
+  EXPECT_EQ(last.rfind("experiment runs: 4 of 5 finished, 1 failed or skipped", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("experiment: 1 runs failed"), std::string::npos) << r.err;
+}
+
 TEST_F(ExperimentCommand, ASkippedOrFailedRunReportsNothingLeftFromAnEarlierExperiment) {
   // An earlier experiment in the same --out left a tour summary; this time the exploration that
   // tour needs fails (a file is in the way of its folder), so the tour is skipped. Its old
@@ -483,14 +510,17 @@ TEST_F(ExperimentCommand, RepeatedMethodOrTourIsExitTwoBeforeAnyRun) {
 /// Starts an experiment, sends `sig` once its first run is running (to the experiment alone, or
 /// to its process group as Ctrl-C does), and checks that it stops its runs, waits for them and
 /// dies of `sig`. Sent to the experiment alone, SIGTERM and SIGINT used to leave its runs going
-/// on as orphans.
-void expectStopsOn(const fs::path& dir, int sig, bool to_group) {
-  const fs::path out = dir / ("stop-" + std::to_string(sig) + (to_group ? "-group" : ""));
+/// on as orphans. With `progress` (--progress), also that the bar's last line says it stopped.
+void expectStopsOn(const fs::path& dir, int sig, bool to_group, bool progress = false) {
+  const std::string name =
+      std::to_string(sig) + (to_group ? "-group" : "") + (progress ? "-progress" : "");
+  const fs::path out = dir / ("stop-" + name), log = dir / ("log-" + name + ".txt");
   const std::string needle = "--out " + out.string();
-  const pid_t pid =
-      startTravex({"experiment", "--world", kTiny.string(), "--runs", "2", "--methods", "proposed",
-                   "--seed", "1", "--jobs", "2", "--out", out.string()},
-                  dir / ("log-" + std::to_string(sig) + ".txt"), to_group);
+  std::vector<std::string> args{"experiment", "--world",  kTiny.string(), "--runs", "2",
+                                "--methods",  "proposed", "--seed",       "1",      "--jobs",
+                                "2",          "--out",    out.string()};
+  if (progress) args.push_back("--progress");
+  const pid_t pid = startTravex(args, log, to_group);
   ASSERT_GT(pid, 0);
   const bool running =
       eventually(60, [&] { return !childrenWith(pid, needle + "/runs/").empty(); });
@@ -513,6 +543,19 @@ void expectStopsOn(const fs::path& dir, int sig, bool to_group) {
     logs += slurp(out / "runs" / run / "explore" / "log.txt");
   EXPECT_NE(logs.find("this run was killed by signal " + std::to_string(sig)), std::string::npos)
       << logs;
+  if (!progress) return;
+  // The bar's last line says the experiment stopped, before the line saying by what.
+  const std::string err = slurp(log);
+  const std::string last = lastProgressLine(err, "experiment runs");
+  EXPECT_EQ(last.find("done"), std::string::npos) << err;
+  EXPECT_EQ(last.rfind("experiment runs: stopped, ", 0), 0u) << err;
+  EXPECT_LT(err.find(last), err.find("travex experiment: stopped by signal")) << err;
+}
+
+TEST_F(ExperimentCommand, AStoppedExperimentEndsTheProgressWithStopped) {
+  // With --progress, the bar's line was left at its last percentage (which counts the killed runs
+  // as ended) before the stop line; it now ends with "stopped" and the count that finished.
+  expectStopsOn(dir_, SIGTERM, false, true);
 }
 
 TEST_F(ExperimentCommand, SigtermToTheExperimentAloneStopsItsRuns) {

@@ -336,11 +336,21 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
     if (b != 0) stop = b;
   ::close(wake[0]);
   ::close(wake[1]);
-  if (stop == 0) return;
 
+  // The bar's last line says how the runs ended: "done" only when every one finished (a failed
+  // or skipped run used to end it "done" too, and a stop left it at a stale percentage).
   std::size_t finished = 0;
   for (const auto& j : all) finished += j.status == 0;
-  if (progress) std::cerr << "\n";
+  const std::string of_all = std::to_string(finished) + " of " + std::to_string(all.size());
+  if (stop == 0) {
+    if (finished == all.size())
+      bar.finish();
+    else
+      bar.finish(of_all + " finished, " + std::to_string(all.size() - finished) +
+                 " failed or skipped");
+    return;
+  }
+  bar.finish("stopped, " + of_all + " finished");
   std::cerr << "travex experiment: stopped by " << describeSignal(stop) << "; " << finished
             << " of " << all.size()
             << " runs finished (--resume keeps them), the running ones were stopped" << std::endl;

@@ -4,15 +4,20 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 namespace travex {
 
-/// Prints "label: done/total" on stderr at most a few times a second. Disabled = silent.
+/// Prints "label: done/total" on stderr at most a few times a second, then one last line that
+/// says how the work ended: "label: done" from finish(), another outcome from finish(outcome),
+/// "label: stopped" when it is destroyed unfinished (an exception, an early return): never
+/// "done" for work that did not complete. Disabled = silent; nothing is printed at the end of a
+/// bar that never printed an update.
 class Progress {
  public:
   Progress(std::string label, double total, bool enabled)
       : label_(std::move(label)), total_(total), enabled_(enabled) {}
-  ~Progress() { finish(); }
+  ~Progress() { finish("stopped"); }
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
 
@@ -29,8 +34,13 @@ class Progress {
       std::fprintf(stderr, "\r%s: %.0f   ", label_.c_str(), done);
     std::fflush(stderr);
   }
-  void finish() {
-    if (enabled_ && printed_) std::fprintf(stderr, "\r%s: done        \n", label_.c_str());
+  /// Ends the bar's line with "label: `outcome`" (nothing when no update printed since the last
+  /// finish).
+  void finish(const std::string& outcome = "done") {
+    if (enabled_ && printed_) {
+      std::fprintf(stderr, "\r%s: %s        \n", label_.c_str(), outcome.c_str());
+      std::fflush(stderr);
+    }
     printed_ = false;
   }
 
