@@ -48,6 +48,7 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   o.classify_new_cells = p.getInt("classify_new_cells") != 0;
   o.keep_informative_site = p.getInt("keep_informative_site") != 0;
   o.threads = p.getInt("threads");
+  o.goal_tolerance = p.get("goal_tolerance");
   return o;
 }
 
@@ -149,7 +150,8 @@ Explorer::Explorer(std::shared_ptr<const World> world, const Parameters& params,
 namespace {
 
 /// The site and robot an explorer without a world is given, checked before anything is built.
-ExplorationSite checkedSite(ExplorationSite site, const RobotInterface& robot) {
+ExplorationSite checkedSite(ExplorationSite site, const RobotInterface& robot,
+                            const Parameters& params) {
   const std::string what = "exploration site '" + site.name + "': ";
   const GridGeometry& e = site.extent;
   if (!(e.resolution > 0.0) || e.width <= 0 || e.height <= 0 || !e.origin.allFinite())
@@ -157,10 +159,45 @@ ExplorationSite checkedSite(ExplorationSite site, const RobotInterface& robot) {
   const Bounds& b = site.bounds;
   if (!(b.xmin < b.xmax && b.ymin < b.ymax))
     throw InvalidConfig(what + "its bounds are empty (need xmin < xmax and ymin < ymax)");
+  const double ex0 = e.origin.x(), ey0 = e.origin.y();
+  const double ex1 = ex0 + e.width * e.resolution, ey1 = ey0 + e.height * e.resolution;
+  if (b.xmax <= ex0 || b.xmin >= ex1 || b.ymax <= ey0 || b.ymin >= ey1)
+    throw InvalidConfig(what + "its bounds miss its extent (" + formatNumber(ex0) + ", " +
+                        formatNumber(ey0) + " to " + formatNumber(ex1) + ", " + formatNumber(ey1) +
+                        "): no goal could lie inside them");
+  const SensorSpec& sensor = site.sensor;
+  if (!(sensor.range > 0.0) || !std::isfinite(sensor.range))
+    throw InvalidConfig(what + "its sensor's range must be > 0 m, got " +
+                        formatNumber(sensor.range));
+  if (const auto& n = sensor.depth_noise)
+    if (!(n->a >= 0.0 && n->b >= 0.0 && n->c >= 0.0) || !std::isfinite(n->a + n->b + n->c))
+      throw InvalidConfig(what + "its sensor's depth_noise a, b, c must be finite and >= 0");
   if (robot.gaits().empty()) throw InvalidConfig(what + "the robot reports no gait");
+  for (const Gait& g : robot.gaits())
+    if (!(g.max_speed > 0.0) || !std::isfinite(g.max_speed) || !(g.turn_rate > 0.0) ||
+        !std::isfinite(g.turn_rate))
+      throw InvalidConfig(what + "the robot's gait '" + g.name +
+                          "' needs a positive max_speed and turn_rate, got " +
+                          formatNumber(g.max_speed) + " m/s and " + formatNumber(g.turn_rate) +
+                          " rad/s");
   if (!e.cellAt(robot.pose().position))
     throw InvalidInput(what + "the robot's position " + formatNumber(robot.pose().position.x()) +
                        ", " + formatNumber(robot.pose().position.y()) + " lies outside its extent");
+  // Decision: the parameters a world implies are copied from it (World::impliedParameters); a
+  // robot's driver sets them itself, so a value that contradicts the robot is refused rather
+  // than explored with (a smaller robot_radius plans through gaps the robot does not fit, a
+  // longer sensor_range seeks views the sensor cannot give, another v_max rescales every cost).
+  // A larger robot_radius (a safety margin) and a shorter sensor_range are allowed.
+  for (const auto& [name, value] : impliedParameters(robot, site)) {
+    const double set = params.get(name);
+    const bool ok = name == "robot_radius"   ? set >= value - 1e-9
+                    : name == "sensor_range" ? set <= value + 1e-9
+                                             : std::abs(set - value) <= 1e-9 * value;
+    if (!ok)
+      throw InvalidConfig(what + "parameter " + name + " = " + formatNumber(set) +
+                          " contradicts the robot's " + formatNumber(value) +
+                          " (set it from robot::impliedParameters(robot, site))");
+  }
   return site;
 }
 
@@ -168,7 +205,21 @@ ExplorationSite checkedSite(ExplorationSite site, const RobotInterface& robot) {
 
 Explorer::Explorer(RobotInterface& robot, ExplorationSite site, const Parameters& params,
                    ExplorerOptions options, std::uint64_t seed)
-    : Explorer(nullptr, &robot, checkedSite(std::move(site), robot), params, options, seed) {}
+    : Explorer(nullptr, &robot, checkedSite(std::move(site), robot, params), params, options,
+               seed) {}
+
+std::vector<std::pair<std::string, double>> impliedParameters(const RobotInterface& robot,
+                                                              const ExplorationSite& site) {
+  double v_max = 0.0;
+  for (const Gait& g : robot.gaits()) v_max = std::max(v_max, g.max_speed);
+  return {{"robot_radius", robot.footprintRadius()},
+          {"sensor_range", site.sensor.range},
+          {"v_max", v_max}};
+}
+
+void Explorer::stop(const std::string& reason) {
+  if (!ended_) end(false, reason);
+}
 
 Explorer::Explorer(std::shared_ptr<const World> world, RobotInterface* robot, ExplorationSite site,
                    const Parameters& params, ExplorerOptions options, std::uint64_t seed)
@@ -182,6 +233,7 @@ Explorer::Explorer(std::shared_ptr<const World> world, RobotInterface* robot, Ex
                        : std::make_unique<Simulator>(world_, seed,
                                                      SimulatorOptions::fromParameters(params))),
       robot_(robot ? *robot : *owned_sim_),
+      start_time_(robot_.now()),
       controller_(robot_, Controller::Options::fromParameters(params)),
       grid_(geometry_, mapping::ElevationGridOptions::fromParameters(params)),
 
@@ -263,17 +315,34 @@ void Explorer::mapFrame() {
   perception::ColoredCloud cloud = robot_.sense();
   ++result_.frames;
   if (cloud.empty()) return;
+  // A driver's frame in another frame, or without colour, would map garbage or learn nothing.
+  if (cloud.frame != "map")
+    throw InvalidInput("robot sensor: a frame's points are in frame '" + cloud.frame +
+                       "'; the explorer needs them in the map frame (perception::transformCloud)");
+  if (!cloud.hasColor())
+    throw InvalidInput(
+        "robot sensor: a frame has no colours; the terrain descriptors (9-bin "
+        "colour histograms, Section 4.2) need one per point");
+  if (cloud.colors.size() != cloud.size())
+    throw InvalidInput("robot sensor: a frame has " + std::to_string(cloud.size()) +
+                       " points but " + std::to_string(cloud.colors.size()) + " colours");
   const auto variances = simulatedHeightVariances(cloud, site_.sensor);
   result_.points_sensed += cloud.size();
   result_.points_in_grid += grid_.addCloud(cloud, variances);
   descriptors_stale_ = true;
   // The colour octree is the 3-D record of the map (written as map/octomap.ot); it is fed at
   // octree_rate with discretized ray insertion, the grid at the sensor rate.
-  if (octree_tick_.due(robot_.now())) octree_.insertCloud(cloud, site_.sensor.range, true);
+  if (octree_tick_.due(now())) octree_.insertCloud(cloud, site_.sensor.range, true);
 }
 
 void Explorer::measureCost() {
   const MotionSample& m = robot_.lastMotion();
+  if (m.stamp <= last_motion_stamp_)
+    throw InvalidInput("robot: lastMotion().stamp " + formatNumber(m.stamp, 12) +
+                       " s is not after the previous step's " +
+                       formatNumber(last_motion_stamp_, 12) +
+                       " s; it must be the robot's time at the end of each control period");
+  last_motion_stamp_ = m.stamp;
   // Every step is passed on; CostMeasurement's window pauses while the robot stands or turns
   // (walking = false), so standing still measures nothing.
   learning::CostSample s;
@@ -310,8 +379,8 @@ void Explorer::checkBlocked() {
     blocked_since_ = -1.0;
     return;
   }
-  if (blocked_since_ < 0.0) blocked_since_ = robot_.now();
-  if (robot_.now() - blocked_since_ < kBlockedTimeout) return;
+  if (blocked_since_ < 0.0) blocked_since_ = now();
+  if (now() - blocked_since_ < kBlockedTimeout) return;
   blocked_since_ = -1.0;
   for (const auto& c : bumpedCells(robot_, geometry_, params_.get("robot_radius")))
     bumped_.push_back(c);
@@ -615,7 +684,13 @@ int Explorer::continuedGoal(const Goal& previous, const CellIndex& previous_site
 
 void Explorer::checkGoalReached() {
   if (!current_) return;
-  const bool at_site = (robotCell() == current_site_).all();
+  bool at_site = (robotCell() == current_site_).all();
+  // A real robot's path follower stops within its own tolerance of the last point, which may be
+  // in the next cell; the simulated hexapod always ends in the last point's cell.
+  if (!at_site && controller_.pathFinished() && robot_.motionState() != MotionState::Blocked)
+    at_site =
+        (robot_.pose().position - geometry_.center(current_site_.x(), current_site_.y())).norm() <=
+        options_.goal_tolerance;
   if (!at_site && !controller_.pathFinished()) return;
   if (!at_site) {
     // The path ended elsewhere (blocked): plan again.
@@ -623,7 +698,7 @@ void Explorer::checkGoalReached() {
     goal_reached_ = true;
     return;
   }
-  if (current_->spatial) last_progress_ = robot_.now();  // a cost goal progresses by walking
+  if (current_->spatial) last_progress_ = now();  // a cost goal progresses by walking
   if (current_->user) {
     const std::int64_t id = current_->id;
     user_goals_.erase(std::remove_if(user_goals_.begin(), user_goals_.end(),
@@ -688,7 +763,7 @@ void Explorer::end(bool finished, const std::string& reason) {
   controller_.stop();
   result_.finished = finished;
   result_.reason = reason;
-  result_.exploration_time = robot_.now();
+  result_.exploration_time = now();
   result_.path_length = controller_.pathLength();
   result_.gait_time = controller_.gaitTimes();
   result_.stuck_events = controller_.stuckEvents();
@@ -702,7 +777,7 @@ void Explorer::end(bool finished, const std::string& reason) {
 
 bool Explorer::step() {
   if (ended_) return false;
-  const Seconds t = robot_.now();
+  const Seconds t = now();
   if (robot_.sensorDue()) mapFrame();
   if (trajectory_tick_.due(t)) trajectory_.emplace_back(robot_.pose().position, robot_.gait());
 
@@ -749,10 +824,16 @@ bool Explorer::step() {
 
   if (controller_.pathLength() > last_length_ + 0.05) {
     last_length_ = controller_.pathLength();
-    last_progress_ = robot_.now();
+    last_progress_ = now();
   }
-  if (robot_.now() >= options_.max_time) {
+  if (now() >= options_.max_time) {
     end(false, "max time reached");
+    return false;
+  }
+  if (failed_plans_ >= 5 && result_.points_in_grid == 0) {
+    // On a robot: a sensor that never reports a frame, or frames that miss the site's extent.
+    end(false, "the robot's sensor gave no point inside the map (" +
+                   std::to_string(result_.frames) + " frames): nothing to explore from");
     return false;
   }
   if (failed_plans_ >= 5) {
@@ -762,7 +843,7 @@ bool Explorer::step() {
                               : "no reachable goal");
     return false;
   }
-  if (robot_.now() - last_progress_ > options_.no_progress_timeout) {
+  if (now() - last_progress_ > options_.no_progress_timeout) {
     end(false, "robot made no progress for " + formatNumber(options_.no_progress_timeout) + " s");
     return false;
   }
@@ -772,7 +853,7 @@ bool Explorer::step() {
 ExplorationResult Explorer::run(const std::function<void(Seconds)>& progress) {
   std::int64_t k = 0;
   while (step())
-    if (progress && (++k % 20) == 0) progress(robot_.now());  // each simulated second
+    if (progress && (++k % 20) == 0) progress(now());  // each simulated second
   return result_;
 }
 

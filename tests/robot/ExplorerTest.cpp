@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -507,28 +508,52 @@ class ForwardingRobot : public RobotInterface {
   void advance() override {
     ++periods_;
     sim_.advance();
+    // A real follower's tolerance: it drops the rest of the path near the last point.
+    if (stop_within > 0.0 && sim_.remainingPathPoints() > 0 &&
+        (sim_.pose().position - last_point_).norm() < stop_within)
+      sim_.command({}, sim_.gait());
   }
-  Seconds now() const override { return sim_.now(); }
+  Seconds now() const override { return sim_.now() + clock_offset; }
   Pose2 pose() const override { return sim_.pose(); }
   const std::vector<Gait>& gaits() const override { return sim_.gaits(); }
   double footprintRadius() const override { return sim_.footprintRadius(); }
   double groundElevation() const override { return sim_.groundElevation(); }
-  void command(const std::vector<Position2>& path, GaitId g) override { sim_.command(path, g); }
+  void command(const std::vector<Position2>& path, GaitId g) override {
+    if (!path.empty()) last_point_ = path.back();
+    sim_.command(path, g);
+  }
   void setGait(GaitId g) override { sim_.setGait(g); }
   void turnInPlace(double angle) override { sim_.turnInPlace(angle); }
   bool turningInPlace() const override { return sim_.turningInPlace(); }
   GaitId gait() const override { return sim_.gait(); }
   std::size_t remainingPathPoints() const override { return sim_.remainingPathPoints(); }
   MotionState motionState() const override { return sim_.motionState(); }
-  const MotionSample& lastMotion() const override { return sim_.lastMotion(); }
+  const MotionSample& lastMotion() const override {
+    motion_ = sim_.lastMotion();
+    motion_.stamp = freeze_stamp ? 0.0 : motion_.stamp + clock_offset;
+    return motion_;
+  }
   std::vector<Position2> contacts() const override { return sim_.contacts(); }
   bool sensorDue() const override { return sim_.sensorDue(); }
-  perception::ColoredCloud sense() override { return sim_.sense(); }
+  perception::ColoredCloud sense() override {
+    perception::ColoredCloud c = sim_.sense();
+    if (!frame.empty()) c.frame = frame;
+    if (strip_colours) c.colors.clear();
+    return c;
+  }
   [[nodiscard]] std::int64_t periods() const { return periods_; }
+
+  Seconds clock_offset = 0.0;  ///< [s] added to the simulator's clock (an epoch or uptime clock)
+  Meters stop_within = 0.0;    ///< [m] > 0: the path ends this close to its last point
+  std::string frame;           ///< non-empty: the frames' `frame`
+  bool strip_colours = false;  ///< frames without colour
+  bool freeze_stamp = false;   ///< lastMotion().stamp stays 0
 
  private:
   Simulator sim_;
   std::int64_t periods_ = 0;
+  Position2 last_point_ = Position2::Zero();
+  mutable MotionSample motion_;
 };
 
 TEST(Explorer, RunsOnAnyRobotInterfaceAsOnItsWorldsSimulator) {
@@ -594,8 +619,148 @@ TEST(Explorer, ARobotsSiteIsCheckedBeforeTheRun) {
   EXPECT_NE(message(no_bounds).find("its bounds are empty"), std::string::npos);
   ExplorationSite elsewhere = site;
   elsewhere.extent.origin += Position2(100.0, 0.0);
+  elsewhere.bounds.xmin += 100.0;
+  elsewhere.bounds.xmax += 100.0;
   EXPECT_NE(message(elsewhere).find("lies outside its extent"), std::string::npos)
       << message(elsewhere);
+  ExplorationSite missed = site;
+  missed.bounds.xmin += 100.0;
+  missed.bounds.xmax += 100.0;
+  EXPECT_NE(message(missed).find("its bounds miss its extent"), std::string::npos)
+      << message(missed);
+  ExplorationSite blind = site;
+  blind.sensor.range = 0.0;
+  EXPECT_NE(message(blind).find("its sensor's range must be > 0 m"), std::string::npos)
+      << message(blind);
+  ExplorationSite noisy = site;
+  noisy.sensor.depth_noise = DepthNoise{-0.001, 0.003, 0.35};
+  EXPECT_NE(message(noisy).find("depth_noise a, b, c must be finite and >= 0"), std::string::npos)
+      << message(noisy);
+}
+
+TEST(Explorer, ARobotsParametersMayNotContradictTheRobot) {
+  // A world gives robot_radius, sensor_range and v_max to the parameters; a robot's driver sets
+  // them from impliedParameters, and the constructor refuses a value that contradicts them.
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const auto options = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  Simulator robot(w, 1, SimulatorOptions::fromParameters(p));
+  const ExplorationSite site = ExplorationSite::of(*w);
+  const auto implied = impliedParameters(robot, site);
+  ASSERT_EQ(implied.size(), 3u);
+  for (const auto& [name, value] : implied) EXPECT_EQ(p.get(name), value) << name;
+  const auto message = [&](const std::string& name, double value) -> std::string {
+    Parameters q = p;
+    q.set(name, value);
+    try {
+      Explorer e(robot, site, q, options, 1);
+    } catch (const InvalidConfig& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const double r = robot.footprintRadius(), range = site.sensor.range;
+  EXPECT_NE(message("robot_radius", 0.5 * r).find("parameter robot_radius"), std::string::npos);
+  EXPECT_EQ(message("robot_radius", 1.5 * r), "accepted");  // a safety margin
+  EXPECT_NE(message("sensor_range", 2.0 * range).find("contradicts the robot's"),
+            std::string::npos);
+  EXPECT_EQ(message("sensor_range", 0.5 * range), "accepted");
+  EXPECT_NE(message("v_max", 2.0 * p.get("v_max")).find("parameter v_max"), std::string::npos);
+}
+
+TEST(Explorer, ARobotsClockMayStartAnywhere) {
+  // An epoch clock: before, max_time and the no-progress timeout compared its absolute time,
+  // and the run ended at its first step.
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const auto options = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  ForwardingRobot robot(w, 3, p);
+  robot.clock_offset = 1.7e9;
+  Explorer e(robot, ExplorationSite::of(*w), p, options, 3);
+  EXPECT_NEAR(e.now(), 0.0, 1e-6);
+  const ExplorationResult r = e.run();
+  EXPECT_TRUE(r.finished) << r.reason;
+  EXPECT_GT(r.exploration_time, 60.0);
+  EXPECT_LT(r.exploration_time, 1000.0);
+}
+
+TEST(Explorer, AFollowerThatStopsNearTheLastPointReachesItsGoals) {
+  // A real path follower ends a path within its tolerance of the last point, possibly in the
+  // next cell: the goal is reached within goal_tolerance.
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  Parameters p = test::worldParameters(*w);
+  p.set("max_time", 3000.0);
+  p.set("no_progress_timeout", 300.0);
+  const auto run = [&](const ExplorerOptions& options) {
+    ForwardingRobot robot(w, 3, p);
+    robot.stop_within = 0.095;  // two cells (0.05 m), within the default goal_tolerance
+    Explorer e(robot, ExplorationSite::of(*w), p, options, 3);
+    return e.run();
+  };
+  auto options = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  ASSERT_DOUBLE_EQ(options.goal_tolerance, 0.1);
+  const ExplorationResult r = run(options);
+  EXPECT_TRUE(r.finished) << r.reason;
+  EXPECT_GT(r.cost_goals_reached[0] + r.cost_goals_reached[1], 0);
+  // Without the tolerance a goal whose path ends in the next cell is not reached: the explorer
+  // plans the same goal again and again (on tiny the goal set moves on in the end; in the driver
+  // audit's run the robot stood until the no-progress timeout). Measured: 215 s and 12 replans
+  // with the tolerance, 531 s and 334 replans without.
+  options.goal_tolerance = 0.0;
+  const ExplorationResult exact = run(options);
+  EXPECT_GT(exact.replans, 10 * r.replans) << exact.replans << " vs " << r.replans;
+  EXPECT_GT(exact.exploration_time, 1.5 * r.exploration_time);
+}
+
+TEST(Explorer, ARobotsFramesAndMotionAreChecked) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const auto options = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  const auto failure = [&](const std::function<void(ForwardingRobot&)>& spoil) -> std::string {
+    ForwardingRobot robot(w, 3, p);
+    spoil(robot);
+    Explorer e(robot, ExplorationSite::of(*w), p, options, 3);
+    try {
+      for (int k = 0; k < 200 && e.step(); ++k) {
+      }
+    } catch (const InvalidInput& x) {
+      return x.what();
+    }
+    return "accepted";
+  };
+  EXPECT_NE(failure([](ForwardingRobot& r) {
+              r.frame = "base_link";
+            }).find("in frame 'base_link'; the explorer needs them in the map frame"),
+            std::string::npos);
+  EXPECT_NE(failure([](ForwardingRobot& r) { r.strip_colours = true; }).find("has no colours"),
+            std::string::npos);
+  EXPECT_NE(failure([](ForwardingRobot& r) {
+              r.freeze_stamp = true;
+            }).find("lastMotion().stamp 0 s is not after the previous step's"),
+            std::string::npos);
+  EXPECT_EQ(failure([](ForwardingRobot&) {}), "accepted");
+}
+
+TEST(Explorer, StopEndsTheRunAndFillsTheResult) {
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+  for (int k = 0; k < 600; ++k) ASSERT_TRUE(e.step());
+  EXPECT_EQ(e.result().exploration_time, 0.0);  // filled when the run ends
+  e.stop("operator's stop");
+  EXPECT_FALSE(e.step());
+  const ExplorationResult& r = e.result();
+  EXPECT_FALSE(r.finished);
+  EXPECT_EQ(r.reason, "operator's stop");
+  EXPECT_NEAR(r.exploration_time, 30.0, 1e-6);
+  EXPECT_GT(r.explored_area_m2, 0.0);
+  e.stop("again");  // no effect once ended
+  EXPECT_EQ(e.result().reason, "operator's stop");
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "travex/core/Grid.hpp"
@@ -65,6 +66,10 @@ struct ExplorerOptions {
   /// parameter through SpatialGoalOptions); 0 = one per hardware thread. The run does not
   /// depend on it.
   int threads = 1;
+  /// [m] A goal counts as reached when the robot stands in its site's cell, or when its path
+  /// follower has finished the path (not blocked) within this distance of the site's centre: a
+  /// real robot's follower stops within its own tolerance of the last point.
+  Meters goal_tolerance = 0.1;
   static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
 };
 
@@ -101,6 +106,13 @@ struct ExplorationSite {
   [[nodiscard]] static ExplorationSite of(const World& world);
 };
 
+/// The parameters a robot and its site fix, as World::impliedParameters does for a world:
+/// robot_radius (the robot's footprintRadius()), sensor_range (the site's sensor range) and
+/// v_max (the fastest gait's max_speed, the unit of every cost). Set them before building an
+/// Explorer on a robot: its constructor refuses parameters that contradict them.
+[[nodiscard]] std::vector<std::pair<std::string, double>> impliedParameters(
+    const RobotInterface& robot, const ExplorationSite& site);
+
 /// Most cells an exploration map may have (every layer of the grid, the cost maps and the
 /// viewshed's padding scale with it; 2·10⁷ cells take about 1.4 GB), as `travex map --max-cells`.
 inline constexpr double kMaxExplorationCells = 2e7;
@@ -132,7 +144,10 @@ class Explorer {
   /// simulator the caller owns). The explorer calls only RobotInterface; step() advances it by
   /// one control period. No world: world() throws, and the outputs skip the evaluation.
   /// @throws InvalidConfig naming the site when its extent has no area, its bounds are empty or
-  ///         the robot reports no gait; InvalidInput when the robot stands outside the extent.
+  ///         miss the extent, its sensor's range or depth noise is not a positive finite value,
+  ///         the robot reports no gait or a gait without a positive speed and turn rate, or
+  ///         `params` contradict impliedParameters(robot, site); InvalidInput when the robot
+  ///         stands outside the extent.
   Explorer(RobotInterface& robot, ExplorationSite site, const Parameters& params,
            ExplorerOptions options, std::uint64_t seed);
 
@@ -144,8 +159,14 @@ class Explorer {
   /// One control step. @return false once the exploration has ended (see result()).
   bool step();
 
+  /// What the run did; filled in when it ends (step() returned false, or stop()).
   [[nodiscard]] const ExplorationResult& result() const { return result_; }
-  [[nodiscard]] Seconds now() const { return robot_.now(); }
+  /// Ends the run now with finished: false and `reason` (an operator's stop, a driver's fault),
+  /// filling result() as an ending run does; step() then returns false. No effect once ended.
+  void stop(const std::string& reason);
+  /// [s] time since the explorer was built, on the robot's clock (whatever its origin: an epoch
+  /// or uptime clock works). max_time, the summaries and path.csv count from here.
+  [[nodiscard]] Seconds now() const { return robot_.now() - start_time_; }
   /// Whether the explorer has a world (its ground truth): the world constructor's.
   [[nodiscard]] bool hasWorld() const { return world_ != nullptr; }
   /// @throws Error when the explorer runs on a robot without a world (see hasWorld()).
@@ -245,6 +266,8 @@ class Explorer {
   std::array<double, 4> bounds_{};
   std::unique_ptr<Simulator> owned_sim_;  ///< the world's simulated robot, if the explorer owns it
   RobotInterface& robot_;
+  Seconds start_time_ = 0.0;  ///< [s] robot_.now() when the explorer was built
+  Seconds last_motion_stamp_ = -std::numeric_limits<double>::infinity();
   Controller controller_;
   mapping::ElevationGrid grid_;
 

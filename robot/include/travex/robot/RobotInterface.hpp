@@ -15,6 +15,18 @@ namespace travex::robot {
 /// A walking robot with gaits, a localisation, a path follower and one exteroceptive sensor.
 /// Time advances in advance(): the simulator simulates one control period, a real robot's driver
 /// waits for its next control tick.
+///
+/// What Explorer::step() calls, in order: sensorDue() and, when true, sense(); pose(), gait(),
+/// turningInPlace(), remainingPathPoints() and motionState() around the slow modules' rounds
+/// and the planning (command(), turnInPlace() at a reached goal); the path follower reads
+/// lastMotion() and may call command() or setGait(); then advance(); then lastMotion() (the
+/// cost measurement) and motionState()/contacts() (a blocked footprint). The
+/// constructor already calls turnInPlace(2π) (the start's look-around) and pose(),
+/// groundElevation() and gaits(). A driver for a real robot must also:
+/// - see the ground right up to the footprint: unknown cells make a robot position invalid, so a
+///   sensor blind beyond footprintRadius() around the robot leaves it no valid position to go;
+/// - give its footprint, gaits and sensor range to the parameters (impliedParameters(), which
+///   the Explorer constructor checks).
 class RobotInterface {
  public:
   /// [s] the control period of advance(): the 20 Hz of the paper's Table 4 cost measurement.
@@ -27,9 +39,11 @@ class RobotInterface {
   /// kControlPeriod; a real robot's driver blocks until its next 20 Hz tick.
   virtual void advance() = 0;
 
-  /// [s] current time on the robot's clock (simulated seconds for the simulator).
+  /// [s] current time on the robot's clock (simulated seconds for the simulator), increasing;
+  /// any origin (the explorer counts from its construction).
   [[nodiscard]] virtual Seconds now() const = 0;
-  /// The localisation estimate (map frame).
+  /// The localisation estimate (map frame): where map cells are placed, so not a drifting
+  /// odometry.
   [[nodiscard]] virtual Pose2 pose() const = 0;
   /// The robot's gaits (index = GaitId; 0 is the default gait).
   [[nodiscard]] virtual const std::vector<Gait>& gaits() const = 0;
@@ -40,7 +54,9 @@ class RobotInterface {
   [[nodiscard]] virtual double groundElevation() const = 0;
 
   /// Follows `path` (cell centres in the map frame, in order) with `gait`, replacing any path.
-  /// An empty path stops the robot.
+  /// An empty path stops the robot. A goal counts as reached when the robot stands in the last
+  /// point's cell, or when the path is done (remainingPathPoints() = 0, not Blocked) within the
+  /// goal_tolerance parameter of the last point.
   virtual void command(const std::vector<Position2>& path, GaitId gait) = 0;
   /// Changes the gait without touching the path.
   virtual void setGait(GaitId gait) = 0;
@@ -54,7 +70,12 @@ class RobotInterface {
   [[nodiscard]] virtual std::size_t remainingPathPoints() const = 0;
   /// What the robot did during the last control step.
   [[nodiscard]] virtual MotionState motionState() const = 0;
-  /// The last control step's motion (poses from the localisation), for cost measurement.
+  /// The last control step's motion, for the cost measurement (Eq. 19) and the stuck reflex:
+  /// `stamp` the robot's time at the period's end (increasing: the explorer refuses a stamp that
+  /// is not after the previous one), `pose` the localisation then, `gait` the gait used, `state`
+  /// Walking only while it walked (TurningInPlace while it turned: cost is measured only over
+  /// walking), `walk_time` and `distance` the time walked [s] and distance walked [m] in the
+  /// period (the path length and the stuck reflex use them).
   [[nodiscard]] virtual const MotionSample& lastMotion() const = 0;
   /// Where the footprint touches an obstacle [m, map frame], when motionState() is Blocked (the
   /// contact a legged robot's feet or a bumper report); empty otherwise.
@@ -62,7 +83,11 @@ class RobotInterface {
 
   /// Whether a new sensor frame is due (the sensor's rate_hz on the robot's clock).
   [[nodiscard]] virtual bool sensorDue() const = 0;
-  /// Takes a frame now (map frame, from the localised pose) and restarts the sensor period.
+  /// Takes a frame now and restarts the sensor period: points in the map frame (`frame` =
+  /// "map", from the localised pose; perception::transformCloud converts a sensor-frame cloud),
+  /// one colour per point (the descriptors need colour; the explorer refuses a frame without),
+  /// `sensor_origin` the sensor's position in the map frame (the rays of the octree and the
+  /// depth-noise variances start there) and `stamp` the robot's time.
   [[nodiscard]] virtual perception::ColoredCloud sense() = 0;
 };
 
