@@ -217,6 +217,14 @@ MapEvaluation evaluateAgainstWorld(const mapping::MapLayers& map, const World& w
   return e;
 }
 
+namespace {
+/// A terrain's key in `terrains`: its name, and its id too when an earlier terrain has the name
+/// (world-format.md does not make names unique; each terrain keeps its own entry).
+std::string terrainKey(const json& terrains, const std::string& name, int id) {
+  return terrains.contains(name) ? name + " (id " + std::to_string(id) + ")" : name;
+}
+}  // namespace
+
 json costJson(const std::vector<CostAgreement>& cost) {
   auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
@@ -224,10 +232,10 @@ json costJson(const std::vector<CostAgreement>& cost) {
   for (const auto& a : cost) {
     json t = json::object();
     for (const auto& tc : a.terrains)
-      t[tc.name] = {{"id", tc.id},
-                    {"cells", tc.cells},
-                    {"model_median", num(tc.model_median)},
-                    {"true_relative", num(tc.true_relative)}};
+      t[terrainKey(t, tc.name, tc.id)] = {{"id", tc.id},
+                                          {"cells", tc.cells},
+                                          {"model_median", num(tc.model_median)},
+                                          {"true_relative", num(tc.true_relative)}};
     j[a.gait] = {{"rank_agreement", opt(a.rank_agreement)},
                  {"ratio_error", opt(a.ratio_error)},
                  {"terrains", t}};
@@ -243,13 +251,13 @@ json gaitChoiceJson(const GaitChoiceAgreement& choice) {
   };
   json t = json::object();
   for (const auto& c : choice.terrains)
-    t[c.name] = {{"id", c.id},
-                 {"cells", c.cells},
-                 {"model", single(c.model_cheapest)},
-                 {"true", single(c.true_cheapest)},
-                 {"agree", c.agree},
-                 {"model_cheapest", c.model_cheapest},
-                 {"true_cheapest", c.true_cheapest}};
+    t[terrainKey(t, c.name, c.id)] = {{"id", c.id},
+                                      {"cells", c.cells},
+                                      {"model", single(c.model_cheapest)},
+                                      {"true", single(c.true_cheapest)},
+                                      {"agree", c.agree},
+                                      {"model_cheapest", c.model_cheapest},
+                                      {"true_cheapest", c.true_cheapest}};
   return {{"agreement", opt(choice.agreement)},
           {"agreement_cells", opt(choice.agreement_cells)},
           {"terrains", t}};

@@ -405,18 +405,8 @@ WorldSpec parseSpec(const YamlCtx& ctx, const YAML::Node& y) {
 }
 
 /// Value checks shared by load() and create().
-/// Whether `s` holds a control character (a newline would split the one-line messages and the
-/// figure titles that carry the name).
-bool hasControl(const std::string& s) {
-  return std::any_of(s.begin(), s.end(), [](char c) {
-    const auto u = static_cast<unsigned char>(c);
-    return u < 0x20 || u == 0x7f;
-  });
-}
-
 void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   if (s.name.empty()) ctx.fail("'name' must not be empty");
-  if (hasControl(s.name)) ctx.fail("'name' holds a control character (a newline or tab)");
   if (!(s.resolution > 0))
     ctx.fail("'resolution' must be > 0, got " + formatNumber(s.resolution, 12));
   if (!(s.elevation_scale > 0))
@@ -425,7 +415,6 @@ void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   std::set<std::string> names;
   for (const Gait& g : s.gaits) {
     if (g.name.empty()) ctx.fail("a gait has an empty name");
-    if (hasControl(g.name)) ctx.fail("a gait name holds a control character (a newline or tab)");
     if (!names.insert(g.name).second) ctx.fail("gait '" + g.name + "' is declared twice");
     if (!(g.max_speed > 0) || !std::isfinite(g.max_speed))
       ctx.fail("gait '" + g.name + "': max_speed must be > 0, got " +
@@ -436,12 +425,7 @@ void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   }
   if (s.terrains.empty()) ctx.fail("'terrains' must be a non-empty list");
   std::set<int> ids;
-  names.clear();
   for (const TerrainType& t : s.terrains) {
-    // Reports key terrains by name (evaluate's per-terrain costs, gait choice), as gaits.
-    if (t.name.empty()) ctx.fail("a terrain has an empty name");
-    if (hasControl(t.name)) ctx.fail("a terrain name holds a control character (a newline or tab)");
-    if (!names.insert(t.name).second) ctx.fail("terrain '" + t.name + "' is declared twice");
     if (t.id < 0 || t.id > 255)
       ctx.fail("terrain '" + t.name + "': id " + std::to_string(t.id) + " is outside 0..255");
     if (!ids.insert(t.id).second)

@@ -1,4 +1,7 @@
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <set>
@@ -82,6 +85,26 @@ TEST(Parallel, AWorkersExceptionReachesTheCallerAfterEveryWorkerReturned) {
     EXPECT_EQ(running.load(), 0);               // nobody still inside fn
     EXPECT_LT(after_throw.load(), 10000 - 51);  // the hand-out stopped
   }
+}
+
+TEST(Parallel, WorkersThatCannotStartLeaveTheirItemsToTheOthers) {
+  // Under an address-space limit most of 256 thread stacks cannot be mapped: before, the
+  // half-built pool of joinable threads was destroyed and the process ended in std::terminate.
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const rlimit limit{512ull << 20, 512ull << 20};
+    ::setrlimit(RLIMIT_AS, &limit);
+    std::vector<int> runs(20000, 0);
+    travex::parallelFor(runs.size(), 256, [&](std::size_t i, std::size_t) { ++runs[i]; });
+    for (const int r : runs)
+      if (r != 1) ::_exit(3);
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 }  // namespace

@@ -341,5 +341,19 @@ TEST(MapEvaluation, GaitChoiceIsLeftOutOfASingleGaitWorldsSummary) {
   fs::remove_all(out);
 }
 
+TEST(MapEvaluation, TerrainsOfOneNameKeepAnEntryEach) {
+  // world-format.md does not make terrain names unique: the second of a name is keyed with its id
+  // (the JSON used to merge them into one entry).
+  CostAgreement a;
+  a.gait = "fast";
+  a.terrains = {{0, "turf", 10, 1.0, 1.0}, {3, "turf", 20, 5.0, 6.0}, {4, "pavement", 5, 1.0, 1.0}};
+  const auto j = costJson({a});
+  const auto& t = j["fast"]["terrains"];
+  ASSERT_EQ(t.size(), 3u) << t.dump();
+  EXPECT_EQ(t["turf"]["id"], 0);
+  EXPECT_EQ(t["turf (id 3)"]["id"], 3);
+  EXPECT_EQ(t["turf (id 3)"]["cells"], 20);
+}
+
 }  // namespace
 }  // namespace travex::robot

@@ -548,35 +548,6 @@ TEST(World, ErrorMissingFilesAndBadValues) {
     t.saveYaml();
     expectInvalid(t.dir(), {"not a fraction in [0, 1]"});
   }
-  {
-    // Reports key terrains by name (evaluate's per-terrain costs): two terrains of one name
-    // would be one entry.
-    BrokenTiny t;
-    t.yaml()["terrains"][1]["name"] = t.yaml()["terrains"][0]["name"].as<std::string>();
-    t.saveYaml();
-    expectInvalid(t.dir(),
-                  {"world.yaml", "terrain '" + t.yaml()["terrains"][0]["name"].as<std::string>() +
-                                     "' is declared twice"});
-  }
-  {
-    BrokenTiny t;
-    t.yaml()["terrains"][0]["name"] = "";
-    t.saveYaml();
-    expectInvalid(t.dir(), {"world.yaml", "a terrain has an empty name"});
-  }
-  {
-    // A newline in a name would split every one-line message that names the world.
-    BrokenTiny t;
-    t.yaml()["name"] = "two\nlines";
-    t.saveYaml();
-    expectInvalid(t.dir(), {"world.yaml", "'name' holds a control character"});
-  }
-  {
-    BrokenTiny t;
-    t.yaml()["terrains"][1]["name"] = "turf\tgreen";
-    t.saveYaml();
-    expectInvalid(t.dir(), {"world.yaml", "a terrain name holds a control character"});
-  }
   expectInvalid("/nonexistent/world", {"/nonexistent/world", "does not exist"});
 }
 

@@ -314,14 +314,15 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
   }
   EXPECT_TRUE(fs::exists(out / "runs" / "proposed-2" / "explore" / "model" / "navigation.yaml"));
 
-  // --resume keeps every finished run and redoes only a missing one: the same report.
+  // --resume keeps every finished run and redoes only a missing one: the same report. On another
+  // number of threads too, which changes no result (it used to redo every run).
   const fs::path kept = out / "runs" / "proposed-1" / "explore" / "log.txt";
   const fs::path lost = out / "runs" / "oracle-2" / "tour-tour1" / "summary.json";
   travex::test::writeFile(kept, "kept\n");
   fs::remove(lost);
   const RunResult again = runTravex({"experiment", "--world", kTiny.string(), "--runs", "2",
                                      "--methods", "proposed,greedy", "--jobs", "2", "--seed", "1",
-                                     "--resume", "--out", out.string()});
+                                     "--set", "threads=2", "--resume", "--out", out.string()});
   ASSERT_EQ(again.code, 0) << again.err;
   // It says how many it kept: 16 runs (4 explorations, 2 model-free and 4 learned tours per
   // seed), all but the one whose summary is gone.
@@ -333,7 +334,10 @@ TEST_F(ExperimentCommand, ReportHoldsEveryMethodNavigatorAndTest) {
   std::ifstream in2(out / "report.json");
   json rep2 = json::parse(in2);
   json rep1 = rep;
-  for (json* r : {&rep1, &rep2}) r->erase("exploration_wall_time_s");
+  for (json* r : {&rep1, &rep2}) {
+    r->erase("exploration_wall_time_s");
+    (*r)["parameters"].erase("threads");
+  }
   EXPECT_EQ(rep1, rep2);
 
   // A kept run whose summary lacks a key the report needs is left out and named, not averaged

@@ -48,6 +48,15 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+/// Whether two runs' effective parameters give the same run: all of them but `threads`, which by
+/// design changes no result (so a resume on another number of threads, or of runs recorded
+/// before the parameter existed, keeps them).
+bool sameRun(json a, json b) {
+  if (a.is_object()) a.erase("threads");
+  if (b.is_object()) b.erase("threads");
+  return a == b;
+}
+
 /// One child process of the experiment and the jobs it waits for.
 struct Job {
   std::vector<std::string> args;  ///< argv after the executable
@@ -295,7 +304,7 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
         lk.unlock();
         const json done_before = resume ? readJson(all[pick].dir / "summary.json") : json();
         const bool reuse = done_before.is_object() && done_before.contains("parameters") &&
-                           done_before["parameters"] == all[pick].parameters;
+                           sameRun(done_before["parameters"], all[pick].parameters);
         rc = reuse ? 0 : runProcess(exe, all[pick], children);
         lk.lock();
         all[pick].kept = reuse;

@@ -45,10 +45,9 @@ inline Eigen::Affine3d parsePoseFlag(const std::string& text, const std::string&
 /// clouds record. `note` is appended to the help (what the flag does in this command).
 inline CLI::Option* addSensorOriginFlag(CLI::App& app, std::optional<std::string>& text,
                                         const std::string& note = "") {
-  return app.add_option("--sensor-origin", text,
-                        "ray-casting origin x,y,z [m] (map frame, in the inputs' own coordinates, "
-                        "before any local-origin shift)" +
-                            note);
+  return app.add_option(
+      "--sensor-origin", text,
+      "ray-casting origin x,y,z [m] (map frame, before any local-origin shift)" + note);
 }
 
 /// The position [m] of `--sensor-origin x,y,z`, none when the flag was not given.

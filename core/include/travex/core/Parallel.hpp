@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <exception>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -23,8 +24,9 @@ namespace travex {
 /// the calling thread is worker 0 and the others are started for this call. Items are handed out
 /// in increasing order from a shared counter, so fn must write only item `item`'s results and
 /// worker `worker`'s scratch: then the result does not depend on the number of workers or on
-/// their timing. With one worker no thread is started. The first exception fn throws stops the
-/// hand-out and is rethrown here after every worker has returned.
+/// their timing. With one worker no thread is started; workers that cannot be started are done
+/// without. The first exception fn throws stops the hand-out and is rethrown here after every
+/// worker has returned.
 template <typename Fn>
 void parallelFor(std::size_t n, int threads, Fn&& fn) {
   const std::size_t workers =
@@ -49,7 +51,12 @@ void parallelFor(std::size_t n, int threads, Fn&& fn) {
   };
   std::vector<std::thread> pool;
   pool.reserve(workers - 1);
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  // A thread that cannot be started (a process or cgroup thread limit, no memory for its stack)
+  // leaves its items to the workers already running: the result is the same.
+  try {
+    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  } catch (const std::system_error&) {
+  }
   work(0);
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);

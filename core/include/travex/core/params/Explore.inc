@@ -15,4 +15,4 @@ TRAVEX_PARAM(keep_informative_site, "", "-", 1, 1, 1, 0, 1, true, "with goal_com
 TRAVEX_PARAM(gait_prior, "", "-", 1, 1, 1, 0, 1, true, "GP prior mean of each gait: its ideal-terrain cost, Eq. 20 of v_max / max_speed (1), or the fast gait's ideal cost for every gait (0)")
 TRAVEX_PARAM(tour_segment_timeout, "", "s", 3600, 3600, 3600, 1, 1e7, false, "a tour segment not completed within this time is not reached")
 TRAVEX_PARAM(goal_tolerance, "", "m", 0.1, 0.2, 0.1, 0, 100, false, "a goal also counts as reached when the robot's path follower finished its path, not blocked, within this distance of the goal's cell centre")
-TRAVEX_PARAM(threads, "", "-", 1, 1, 1, 0, 256, true, "worker threads of the spatial information gain and the GTSP distance matrix (0 = one per hardware thread); results do not depend on it")
+TRAVEX_PARAM(threads, "", "-", 1, 1, 1, 0, 256, true, "worker threads of the spatial information gain and the GTSP distance matrix (0 = one per hardware thread); results do not depend on it; each distance-matrix worker holds a search state of about 16 bytes per map cell")
