@@ -70,15 +70,21 @@ TEST(CloudInputs, GeoreferencedScansAreShiftedAndCounted) {
   EXPECT_NEAR(p0.y(), 849028.31, 1e-6);
 }
 
+/// A camera pose that turns the optical frame (z ahead, y down) to z up, the camera at `at`.
+Eigen::Affine3d opticalToZUpAt(const Eigen::Vector3d& at) {
+  Eigen::Affine3d pose = Eigen::Affine3d::Identity();
+  pose.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  pose.translation() = at;
+  return pose;
+}
+
 // --pose replaces the file's own pose: office1.pcd's VIEWPOINT (180° about x) is undone and
 // the given pose applied to the raw sensor coordinates.
 TEST(CloudInputs, PoseReplacesTheFilesOwnPose) {
   const std::string office = sharedData("/pcl_rgbd/office1.pcd");
   TRAVEX_REQUIRE_FILE(office);
   const ColoredCloud file = readCloud(office);
-  Eigen::Affine3d pose = Eigen::Affine3d::Identity();
-  pose.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // optical → z-up
-  pose.translation() = Eigen::Vector3d(1, 2, 1.5);
+  const Eigen::Affine3d pose = opticalToZUpAt(Eigen::Vector3d(1, 2, 1.5));
   CloudInputs::Options o;
   o.pose = pose;  // no voxel grid: points stay one to one
   CloudInputs in({office}, o);
@@ -108,9 +114,7 @@ TEST(CloudInputs, ATransformFollowsThePoseAndPrecedesTheCrops) {
   const std::string office = sharedData("/pcl_rgbd/office1.pcd");
   TRAVEX_REQUIRE_FILE(office);
   const ColoredCloud file = readCloud(office);
-  Eigen::Affine3d pose = Eigen::Affine3d::Identity();
-  pose.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // optical → z-up
-  pose.translation() = Eigen::Vector3d(1, 2, 1.5);
+  const Eigen::Affine3d pose = opticalToZUpAt(Eigen::Vector3d(1, 2, 1.5));
   const Eigen::Affine3d T_out_map =
       Eigen::Translation3d(20000.0, -3.0, 0.5) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY());
   const Eigen::Vector3d lo(20000.0, 0.0, 0.0);

@@ -45,6 +45,26 @@ class ExperimentCommand : public ::testing::Test {
   const fs::path dir_ = tmp_.path();
 };
 
+/// Each case (extra flags, a fragment the message must hold) run after `base`: exit 2, one line
+/// naming the fragment, and no --out folder (`out_stem` + the case's number) made.
+void expectRefusedBeforeAnyRun(
+    const std::vector<std::string>& base,
+    const std::vector<std::pair<std::vector<std::string>, std::string>>& cases,
+    const fs::path& out_stem) {
+  int k = 0;
+  for (const auto& [flags, names] : cases) {
+    const fs::path out = out_stem.string() + std::to_string(k++);
+    std::vector<std::string> args = base;
+    args.insert(args.end(), flags.begin(), flags.end());
+    args.insert(args.end(), {"--out", out.string()});
+    const RunResult r = runTravex(args);
+    EXPECT_EQ(r.code, 2) << names << ": " << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
+    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << names;
+  }
+}
+
 void expectStats(const json& s, std::size_t n, const std::string& what) {
   ASSERT_TRUE(s.is_object()) << what;
   ASSERT_TRUE(s.contains("mean") && s.contains("std") && s.contains("values")) << what;
@@ -404,18 +424,7 @@ TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {
       {{"--world", kTiny.string(), "--seed", "18446744073709551615", "--runs", "2"}, "--seed"},
       // 25000 x 20000 cells: every exploration would be refused (or run out of memory).
       {{"--world", kTiny.string(), "--set", "cell_size=1e-4"}, "cell_size"}};
-  int k = 0;
-  for (const auto& [flags, names] : cases) {
-    const fs::path out = dir_ / ("c" + std::to_string(k++));
-    std::vector<std::string> args{"experiment", "--methods", "proposed"};
-    args.insert(args.end(), flags.begin(), flags.end());
-    args.insert(args.end(), {"--out", out.string()});
-    const RunResult r = runTravex(args);
-    EXPECT_EQ(r.code, 2) << names << ": " << r.err;
-    EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
-    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
-    EXPECT_FALSE(fs::exists(out)) << names;
-  }
+  expectRefusedBeforeAnyRun({"experiment", "--methods", "proposed"}, cases, dir_ / "c");
 }
 
 TEST_F(ExperimentCommand, AFailedRunMakesTheExitCodeOneAndTheReportKeepsTheRest) {
@@ -497,18 +506,8 @@ TEST_F(ExperimentCommand, RepeatedMethodOrTourIsExitTwoBeforeAnyRun) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
       {{"--methods", "proposed,greedy,proposed"}, "--methods: 'proposed'"},
       {{"--methods", "proposed", "--tours", "tour1,tour1"}, "--tours: 'tour1'"}};
-  int k = 0;
-  for (const auto& [flags, names] : cases) {
-    const fs::path out = dir_ / ("r" + std::to_string(k++));
-    std::vector<std::string> args{"experiment", "--world", kTiny.string(), "--runs", "1"};
-    args.insert(args.end(), flags.begin(), flags.end());
-    args.insert(args.end(), {"--out", out.string()});
-    const RunResult r = runTravex(args);
-    EXPECT_EQ(r.code, 2) << names << ": " << r.err;
-    EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
-    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
-    EXPECT_FALSE(fs::exists(out)) << names;
-  }
+  expectRefusedBeforeAnyRun({"experiment", "--world", kTiny.string(), "--runs", "1"}, cases,
+                            dir_ / "r");
 }
 
 /// Starts an experiment, sends `sig` once its first run is running (to the experiment alone, or
