@@ -211,12 +211,13 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
                                  sw}));
   }
 
-  // path.csv: the trajectory every 0.5 s.
+  // path.csv: the trajectory every 0.5 s, at the times the poses were taken.
   std::ostringstream csv;
   csv << "t_s,x_m,y_m,gait\n";
   const auto& tr = explorer.trajectory();
+  const auto& times = explorer.trajectoryTimes();
   for (std::size_t i = 0; i < tr.size(); ++i)
-    csv << 0.5 * static_cast<double>(i) << "," << tr[i].first.x() << "," << tr[i].first.y() << ","
+    csv << times[i] << "," << tr[i].first.x() << "," << tr[i].first.y() << ","
         << models.gaitNames()[static_cast<std::size_t>(tr[i].second)] << "\n";
   writeTextAtomically(out / "path.csv", csv.str());
 

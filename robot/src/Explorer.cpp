@@ -1,7 +1,10 @@
 #include "travex/robot/Explorer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <future>
+#include <system_error>
 
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
@@ -49,6 +52,7 @@ ExplorerOptions ExplorerOptions::fromParameters(const Parameters& p, Exploration
   o.keep_informative_site = p.getInt("keep_informative_site") != 0;
   o.threads = p.getInt("threads");
   o.goal_tolerance = p.get("goal_tolerance");
+  o.round_latency = p.get("round_latency");
   return o;
 }
 
@@ -343,6 +347,19 @@ void Explorer::measureCost() {
                        formatNumber(last_motion_stamp_, 12) +
                        " s; it must be the robot's time at the end of each control period");
   last_motion_stamp_ = m.stamp;
+  // A localisation jump (a relocalisation, a loop closure) moves the pose without walking: Eq. 19
+  // would divide the window's time by a path the robot never walked. Decision: the driver says
+  // so (relocalised), and a pose that moved more than two cells beyond the distance walked is
+  // taken as a jump too (the simulator's per-step localisation noise is far below a cell; a
+  // real robot's walking odometry gives `distance`). The window restarts at the new pose.
+  const bool jumped = m.relocalised || (last_motion_position_.allFinite() &&
+                                        (m.pose.position - last_motion_position_).norm() >
+                                            m.distance + 2.0 * geometry_.resolution);
+  last_motion_position_ = m.pose.position;
+  if (jumped) {
+    measurement_.reset();
+    ++result_.relocalisations;
+  }
   // Every step is passed on; CostMeasurement's window pauses while the robot stands or turns
   // (walking = false), so standing still measures nothing.
   learning::CostSample s;
@@ -390,7 +407,7 @@ void Explorer::checkBlocked() {
   goal_reached_ = true;  // plan again at the next planning tick
 }
 
-void Explorer::updateSpatialGoals() {
+Layer Explorer::spatialCandidates() {
   refreshValid();
   // Candidates: valid robot positions reachable from the robot (method-notes §3 step 1, §9).
   const planning::CostMap flat =
@@ -406,25 +423,37 @@ void Explorer::updateSpatialGoals() {
       if (c.x() < bounds_[0] || c.y() < bounds_[1] || c.x() > bounds_[2] || c.y() > bounds_[3])
         candidates(ix, iy) = 0.0f;
     }
-  spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
+  return candidates;
+}
+
+std::vector<CellIndex> Explorer::identifySpatialGoals(mapping::SpatialGoals& spatial,
+                                                      mapping::ElevationGrid& grid,
+                                                      const Layer& candidates,
+                                                      const std::array<double, 4>& bounds,
+                                                      const std::vector<Reached>& reached) {
+  std::vector<CellIndex> goals = spatial.identify(grid, candidates, bounds);
   // A reached goal whose gain did not fall (an obstacle top taller than the sensor, a hole under
   // an overhang) is retired: the viewpoint, and the unknown cells it had a clear line to, which
   // are marked unobservable (method-notes §9; SpatialGoals::retire says how it narrows §9).
   bool retired = false;
   std::vector<CellIndex> done;
-  for (const auto& r : reached_spatial_) {
+  for (const auto& r : reached) {
     if (std::any_of(done.begin(), done.end(),
                     [&](const CellIndex& c) { return (c == r.cell).all(); }))
       continue;  // reached twice between two identifications
-    const float now_gain = spatial_.informationGain()(r.cell.x(), r.cell.y());
+    const float now_gain = spatial.informationGain()(r.cell.x(), r.cell.y());
     if (std::isfinite(now_gain) && now_gain > 0.f && now_gain >= 0.9f * r.gain) {
-      spatial_.retire(r.cell, grid_);
+      spatial.retire(r.cell, grid);
       done.push_back(r.cell);
       retired = true;
     }
   }
-  reached_spatial_.clear();
-  if (retired) spatial_goals_ = spatial_.identify(grid_, candidates, bounds_);
+  if (retired) goals = spatial.identify(grid, candidates, bounds);
+  return goals;
+}
+
+void Explorer::adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates) {
+  spatial_goals_ = std::move(goals);
   const Layer& gain = spatial_.informationGain();
   if (anyGain(gain)) {
     last_informative_gain_ = gain;
@@ -434,6 +463,74 @@ void Explorer::updateSpatialGoals() {
   spatial_ready_ = true;
   spatial_stale_ = false;
   last_site_mask_ = std::move(candidates);
+}
+
+void Explorer::updateSpatialGoals() {
+  Layer candidates = spatialCandidates();
+  std::vector<CellIndex> goals =
+      identifySpatialGoals(spatial_, grid_, candidates, bounds_, reached_spatial_);
+  reached_spatial_.clear();
+  adoptSpatialGoals(std::move(goals), std::move(candidates));
+}
+
+struct Explorer::SpatialRound {
+  Seconds due = 0.0;  ///< [s] now() at which the goals are taken up
+  mapping::ElevationGrid grid;
+  mapping::SpatialGoals spatial;
+  Layer candidates;
+  std::vector<Reached> reached;
+  std::vector<CellIndex> goals;
+  std::future<void> done;  ///< last member: destroyed first, it waits for the worker
+};
+
+void Explorer::runSpatialRound(Seconds t) {
+  // Decision (docs/decisions/explorer.md, "Rounds off the control step"): with round_latency > 0
+  // the identification sees the map of the step that starts it and its goals arrive
+  // round_latency later on the robot's clock, whatever the CPU: a seed gives one run. Reached
+  // goals and the retirement check travel with the round; goals reached while it runs wait for
+  // the next one.
+  if (spatial_round_) {
+    if (t + 1e-9 < spatial_round_->due) return;
+    SpatialRound& r = *spatial_round_;
+    if (r.done.wait_for(std::chrono::seconds(0)) != std::future_status::ready) ++late_rounds_;
+    r.done.get();  // waits if the worker is late; rethrows its error
+    const Layer& marked = r.grid.unobservable();
+    for (int iy = 0; iy < marked.cols(); ++iy)
+      for (int ix = 0; ix < marked.rows(); ++ix)
+        if (marked(ix, iy) > 0.5f) grid_.markUnobservable(CellIndex(ix, iy));
+    spatial_ = std::move(r.spatial);
+    std::vector<CellIndex> goals = std::move(r.goals);
+    for (const auto& reached : reached_spatial_)
+      goals.erase(std::remove_if(goals.begin(), goals.end(),
+                                 [&](const CellIndex& c) { return (c == reached.cell).all(); }),
+                  goals.end());
+    const bool reached_meanwhile = !reached_spatial_.empty();
+    Layer candidates = std::move(r.candidates);
+    spatial_round_.reset();
+    adoptSpatialGoals(std::move(goals), std::move(candidates));
+    spatial_stale_ = reached_meanwhile;
+    return;
+  }
+  if (looking_around_ || !spatial_tick_.due(t)) return;
+  auto round = std::make_shared<SpatialRound>(SpatialRound{t + options_.round_latency,
+                                                           grid_,
+                                                           spatial_,
+                                                           spatialCandidates(),
+                                                           std::move(reached_spatial_),
+                                                           {},
+                                                           {}});
+  reached_spatial_.clear();
+  SpatialRound* r = round.get();
+  const std::array<double, 4> bounds = bounds_;
+  auto work = [r, bounds] {
+    r->goals = identifySpatialGoals(r->spatial, r->grid, r->candidates, bounds, r->reached);
+  };
+  try {
+    r->done = std::async(std::launch::async, work);
+  } catch (const std::system_error&) {
+    r->done = std::async(std::launch::deferred, work);  // no thread: the round runs when due
+  }
+  spatial_round_ = std::move(round);
 }
 
 learning::DescriptorTable Explorer::currentDescriptors() {
@@ -779,12 +876,24 @@ bool Explorer::step() {
   if (ended_) return false;
   const Seconds t = now();
   if (robot_.sensorDue()) mapFrame();
-  if (trajectory_tick_.due(t)) trajectory_.emplace_back(robot_.pose().position, robot_.gait());
+  if (trajectory_tick_.due(t)) {
+    trajectory_.emplace_back(robot_.pose().position, robot_.gait());
+    trajectory_times_.push_back(t);
+  }
 
   if (looking_around_ && !robot_.turningInPlace()) looking_around_ = false;
   if (sampling_ && !controller_.samplingActive()) sampling_ = false;
 
-  if (!looking_around_ && spatial_tick_.due(t)) {
+  if (options_.round_latency > 0.0) {
+    const auto before = spatial_goals_;
+    const bool adopting = spatial_round_ != nullptr;
+    runSpatialRound(t);
+    if (adopting && !spatial_round_ &&
+        (before.size() != spatial_goals_.size() ||
+         !std::equal(before.begin(), before.end(), spatial_goals_.begin(),
+                     [](const CellIndex& a, const CellIndex& b) { return (a == b).all(); })))
+      goals_changed_ = true;
+  } else if (!looking_around_ && spatial_tick_.due(t)) {
     const auto before = spatial_goals_;
     updateSpatialGoals();
     if (before.size() != spatial_goals_.size() ||

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -231,12 +232,15 @@ std::shared_ptr<const World> wallWithAGap(SensorType sensor) {
   }));
 }
 
-TEST(Explorer, AReachedSpatialGoalIsNotPursuedAgainBeforeTheNextIdentification) {
+/// A reached spatial goal is no goal, and is not reached again, before the next identification.
+void reachedGoalsStayDone(double latency) {
+  SCOPED_TRACE("round_latency " + formatNumber(latency));
   const auto w = wallWithAGap(SensorType::Ring);
   Parameters p = test::worldParameters(*w);
   // Every Algorithm 3 representative stays a goal, so that goals are reached rather than seen on
   // the way (the redundancy filter leaves few goals on this small world).
   p.set("spatial_goal_min_new_cells", 0);
+  p.set("round_latency", latency);
   Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
   const Seconds period = 1.0 / p.get("spatial_goal_rate");
   std::vector<std::pair<CellIndex, Seconds>> reached;
@@ -256,6 +260,53 @@ TEST(Explorer, AReachedSpatialGoalIsNotPursuedAgainBeforeTheNextIdentification) 
   }
   EXPECT_TRUE(e.result().finished) << e.result().reason;
   EXPECT_GT(count, 0);
+}
+
+TEST(Explorer, AReachedSpatialGoalIsNotPursuedAgainBeforeTheNextIdentification) {
+  // Inside the step, and on a background thread: a round that began before the goal was reached
+  // must not bring it back.
+  for (const double latency : {0.0, 1.0, 2.5}) reachedGoalsStayDone(latency);
+}
+
+TEST(Explorer, ABackgroundSpatialRoundArrivesItsLatencyLaterAndGivesOneRunPerSeed) {
+  const auto w = wallWithAGap(SensorType::Ring);
+  Parameters p = test::worldParameters(*w);
+  p.set("spatial_goal_min_new_cells", 0);
+  // When the first spatial goals appear: the runs are the same until the first identification.
+  const auto firstGoals = [&](double latency) {
+    p.set("round_latency", latency);
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+    while (e.step() && e.spatialGoalCells().empty()) {
+    }
+    return e.now();
+  };
+  const Seconds inline_round = firstGoals(0.0);
+  EXPECT_NEAR(firstGoals(2.0), inline_round + 2.0, 1e-6);
+  EXPECT_NEAR(firstGoals(0.5), inline_round + 0.5, 1e-6);
+
+  // A whole run on background rounds ends with no goal left, and a seed gives one run on any
+  // number of workers.
+  const auto run = [&](int threads) {
+    p.set("round_latency", 1.0);
+    p.set("threads", threads);
+    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 1);
+    ExplorationResult r = e.run();
+    EXPECT_TRUE(e.spatialGoalCells().empty());
+    return std::make_pair(r, e.trajectory());
+  };
+  const auto [a, path_a] = run(1);
+  const auto [b, path_b] = run(3);
+  EXPECT_TRUE(a.finished) << a.reason;
+  EXPECT_EQ(a.reason, "no goals left");
+  EXPECT_GT(a.spatial_goals_reached, 0);
+  EXPECT_EQ(a.exploration_time, b.exploration_time);
+  EXPECT_EQ(a.path_length, b.path_length);
+  EXPECT_EQ(a.replans, b.replans);
+  EXPECT_EQ(a.spatial_goals_reached, b.spatial_goals_reached);
+  EXPECT_EQ(a.cost_goals_reached, b.cost_goals_reached);
+  ASSERT_EQ(path_a.size(), path_b.size());
+  for (std::size_t i = 0; i < path_a.size(); ++i)
+    EXPECT_TRUE(path_a[i].first == path_b[i].first) << i;
 }
 
 TEST(Explorer, AnOmnidirectionalRingDoesNotLookAroundAtSpatialGoals) {
@@ -510,17 +561,31 @@ class ForwardingRobot : public RobotInterface {
     sim_.advance();
     // A real follower's tolerance: it drops the rest of the path near the last point.
     if (stop_within > 0.0 && sim_.remainingPathPoints() > 0 &&
-        (sim_.pose().position - last_point_).norm() < stop_within)
+        (sim_.pose().position - last_point_ - offset_).norm() < stop_within)
       sim_.command({}, sim_.gait());
+    // A relocalisation: from the first walking period after jump_after, the localisation (and
+    // with it every frame, path and contact) is offset by jump_by.
+    if (jump_after >= 0.0 && !jumped_ && sim_.now() >= jump_after &&
+        sim_.motionState() == MotionState::Walking) {
+      jumped_ = true;
+      offset_ = jump_by;
+      jump_stamp_ = sim_.lastMotion().stamp;
+    }
   }
   Seconds now() const override { return sim_.now() + clock_offset; }
-  Pose2 pose() const override { return sim_.pose(); }
+  Pose2 pose() const override {
+    Pose2 q = sim_.pose();
+    q.position += offset_;
+    return q;
+  }
   const std::vector<Gait>& gaits() const override { return sim_.gaits(); }
   double footprintRadius() const override { return sim_.footprintRadius(); }
   double groundElevation() const override { return sim_.groundElevation(); }
   void command(const std::vector<Position2>& path, GaitId g) override {
     if (!path.empty()) last_point_ = path.back();
-    sim_.command(path, g);
+    std::vector<Position2> shifted = path;
+    for (auto& q : shifted) q -= offset_;
+    sim_.command(shifted, g);
   }
   void setGait(GaitId g) override { sim_.setGait(g); }
   void turnInPlace(double angle) override { sim_.turnInPlace(angle); }
@@ -530,13 +595,22 @@ class ForwardingRobot : public RobotInterface {
   MotionState motionState() const override { return sim_.motionState(); }
   const MotionSample& lastMotion() const override {
     motion_ = sim_.lastMotion();
+    motion_.relocalised = flag_jump && jumped_ && motion_.stamp == jump_stamp_;
+    motion_.pose.position += offset_;
     motion_.stamp = freeze_stamp ? 0.0 : motion_.stamp + clock_offset;
     return motion_;
   }
-  std::vector<Position2> contacts() const override { return sim_.contacts(); }
+  std::vector<Position2> contacts() const override {
+    std::vector<Position2> c = sim_.contacts();
+    for (auto& q : c) q += offset_;
+    return c;
+  }
   bool sensorDue() const override { return sim_.sensorDue(); }
   perception::ColoredCloud sense() override {
     perception::ColoredCloud c = sim_.sense();
+    const Eigen::Vector3d d(offset_.x(), offset_.y(), 0.0);
+    for (auto& q : c.points) q += d;
+    c.sensor_origin += d;
     if (!frame.empty()) c.frame = frame;
     if (strip_colours) c.colors.clear();
     return c;
@@ -548,11 +622,17 @@ class ForwardingRobot : public RobotInterface {
   std::string frame;           ///< non-empty: the frames' `frame`
   bool strip_colours = false;  ///< frames without colour
   bool freeze_stamp = false;   ///< lastMotion().stamp stays 0
+  Seconds jump_after = -1.0;   ///< [s] >= 0: the localisation jumps by jump_by once, walking
+  Position2 jump_by = Position2::Zero();
+  bool flag_jump = false;  ///< the jump's period says relocalised
 
  private:
   Simulator sim_;
   std::int64_t periods_ = 0;
   Position2 last_point_ = Position2::Zero();
+  bool jumped_ = false;
+  Position2 offset_ = Position2::Zero();
+  Seconds jump_stamp_ = -1.0;
   mutable MotionSample motion_;
 };
 
@@ -743,6 +823,48 @@ TEST(Explorer, ARobotsFramesAndMotionAreChecked) {
             }).find("lastMotion().stamp 0 s is not after the previous step's"),
             std::string::npos);
   EXPECT_EQ(failure([](ForwardingRobot&) {}), "accepted");
+}
+
+TEST(Explorer, ALocalisationJumpRestartsTheCostMeasurement) {
+  // Eq. 19 divides a window's time by the path between its poses: a relocalisation that moves
+  // the pose by 0.3 m while the robot walks 0.25 m in the 5 s window would measure about half the
+  // true cost. The driver's flag or, for a jump of over two cells, the pose itself restarts it.
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  const Parameters p = test::worldParameters(*w);
+  const auto options = ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed);
+  // The lowest measured cost of any gait relative to what that gait costs at best (its speed
+  // noise is clamped at 1 + 3 · 0.05, so an honest measurement is at least 1 / 1.15 = 0.87 of it).
+  const auto run = [&](Meters jump, bool flag) {
+    ForwardingRobot robot(w, 3, p);
+    if (jump > 0.0) {
+      robot.jump_after = 40.0;
+      robot.jump_by = Position2(jump, 0.0);
+      robot.flag_jump = flag;
+    }
+    Explorer e(robot, ExplorationSite::of(*w), p, options, 3);
+    while (e.step() && e.now() < 120.0) {
+    }
+    e.stop("test");
+    double lowest = std::numeric_limits<double>::infinity();
+    for (std::size_t g = 0; g < e.models().size(); ++g) {
+      const Layer& c = e.models().model(static_cast<GaitId>(g)).measuredCost();
+      const double ideal =
+          learning::idealGaitCost(p.get("v_max"), w->gaits()[g].max_speed, p.get("cost_high"));
+      for (Eigen::Index i = 0; i < c.size(); ++i)
+        if (std::isfinite(c.data()[i])) lowest = std::min(lowest, c.data()[i] / ideal);
+    }
+    return std::make_pair(e.result().relocalisations, lowest);
+  };
+  const auto [none, honest] = run(0.0, false);
+  EXPECT_EQ(none, 0);
+  EXPECT_GT(honest, 0.85);
+  const auto [seen, after_jump] = run(0.3, false);  // six cells: the pose shows it
+  EXPECT_EQ(seen, 1);
+  EXPECT_GT(after_jump, 0.85);
+  const auto [told, after_flag] = run(0.08, true);  // under two cells: the driver says so
+  EXPECT_EQ(told, 1);
+  EXPECT_GT(after_flag, 0.85);
 }
 
 TEST(Explorer, StopEndsTheRunAndFillsTheResult) {

@@ -6,7 +6,9 @@
 // parameters) of courtyard-small and, without --quick, courtyard-large; the simulated sensor's
 // ray casting is included (a real robot's driver would convert its camera's frame instead).
 // With more than one hardware thread the same exploration runs again on all of them (the
-// `threads` parameter), against the one-worker run.
+// `threads` parameter), against the one-worker run; and its first minute with the spatial
+// identification on a background thread (`round_latency` 1 s), paced in real time, against the
+// same minute with the identification inside the step.
 // Per-step latencies are a distribution, which Google Benchmark's mean cannot give: each step
 // is timed with the steady clock.
 
@@ -14,6 +16,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "Bench.hpp"
@@ -31,27 +34,42 @@ namespace {
 struct StepTimes {
   std::vector<double> sorted_ms;
   Seconds simulated = 0.0;
+  int late_rounds = 0;
   [[nodiscard]] double quantile(double f) const {
     return sorted_ms[static_cast<std::size_t>(f * static_cast<double>(sorted_ms.size() - 1))];
   }
 };
 
-StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int threads) {
+/// With `real_time` > 0 the exploration stops after that many simulated seconds, and with
+/// `paced` each step starts on a 50 ms wall-clock tick, as a robot's loop would (a step that
+/// overruns its period starts the next one at once): only then does a background round have the
+/// wall time its latency promises.
+StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int threads,
+                    Seconds round_latency = 0.0, Seconds real_time = 0.0, bool paced = false) {
   // The world and parameters exactly as `travex explore --world` resolves them.
   auto [world, p] =
       loadWorldWithParameters(ctx.source_dir + "/datasets/worlds/" + name, CommonOptions{});
   p.set("threads", threads);
+  p.set("round_latency", round_latency);
   robot::Explorer e(
       world, p, robot::ExplorerOptions::fromParameters(p, robot::ExplorationMethod::Proposed), 1);
   StepTimes t;
-  for (bool more = true; more;) {
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(robot::RobotInterface::kControlPeriod));
+  auto tick = std::chrono::steady_clock::now();
+  for (bool more = true; more && (real_time <= 0.0 || e.now() < real_time);) {
+    if (paced) {
+      std::this_thread::sleep_until(tick);
+      tick = std::max(tick + period, std::chrono::steady_clock::now());
+    }
     const auto t0 = std::chrono::steady_clock::now();
     more = e.step();
     t.sorted_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(t.sorted_ms.begin(), t.sorted_ms.end());
-  t.simulated = e.result().exploration_time;
+  t.simulated = e.result().exploration_time > 0.0 ? e.result().exploration_time : e.now();
+  t.late_rounds = e.lateRounds();
   return t;
 }
 
@@ -76,6 +94,28 @@ std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::stri
   const double n = static_cast<double>(one.sorted_ms.size());
   rows.push_back({name + " steps longer than the control period", 100.0 * over(one) / n, "%", "",
                   0.0, formatNumber(over(one)) + " of " + std::to_string(one.sorted_ms.size())});
+  // The spatial identification on a background thread (round_latency 1 s), in real time: the
+  // first kPaced simulated seconds at 20 steps a wall second, against the same seconds with the
+  // rounds inside the step (the runs differ once the first goals arrive 1 s later).
+  constexpr Seconds kPaced = 90.0;
+  const StepTimes inside = timeSteps(ctx, name, 1, 0.0, kPaced);
+  const StepTimes background = timeSteps(ctx, name, 1, 1.0, kPaced, true);
+  const std::string paced = "first " + formatNumber(kPaced) +
+                            " s in real time, round_latency 1 s, " +
+                            std::to_string(background.late_rounds) + " rounds late";
+  for (const auto& [label, f] : quantiles)
+    if (f > 0.5)
+      rows.push_back({name + " explorer step, " + label + ", spatial round in the background",
+                      background.quantile(f), "ms", "inside the step", inside.quantile(f), paced});
+  const auto share = [&](const StepTimes& t) {
+    return 100.0 * over(t) / static_cast<double>(t.sorted_ms.size());
+  };
+  rows.push_back({name + " steps longer than the control period, spatial round in the background",
+                  share(background), "%", "inside the step", share(inside),
+                  formatNumber(over(background)) + " of " +
+                      std::to_string(background.sorted_ms.size()) + " against " +
+                      formatNumber(over(inside)) + " of " +
+                      std::to_string(inside.sorted_ms.size())});
   const int hw = resolveThreads(0);
   if (hw < 2) return rows;
   const StepTimes all = timeSteps(ctx, name, hw);

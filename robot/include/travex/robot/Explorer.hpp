@@ -4,6 +4,7 @@
 // the goals of every model, ordered by a GTSP (proposed), myopically (greedy), or only the spatial
 // goals with reactive gaits (spatial-only).
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -70,6 +71,11 @@ struct ExplorerOptions {
   /// follower has finished the path (not blocked) within this distance of the site's centre: a
   /// real robot's follower stops within its own tolerance of the last point.
   Meters goal_tolerance = 0.1;
+  /// [s] 0: spatial goal identification runs inside step(). > 0: step() starts it on a
+  /// background thread from a copy of the map and takes its goals up at the first step this long
+  /// after (waiting then if it is not done), so an on-board step stays short; the run still
+  /// depends only on the seed, not on the machine's speed.
+  Seconds round_latency = 0.0;
   static ExplorerOptions fromParameters(const Parameters& p, ExplorationMethod method);
 };
 
@@ -93,6 +99,9 @@ struct ExplorationResult {
   std::size_t frames = 0;                 ///< sensor frames fused into the grid
   std::size_t points_sensed = 0;   ///< points those frames returned (hits; no-returns are dropped)
   std::size_t points_in_grid = 0;  ///< of them, those inside the map's grid
+  /// Localisation jumps (MotionSample::relocalised, or a pose that moved more than two cells
+  /// beyond the distance walked), each of which restarted the cost measurement.
+  int relocalisations = 0;
 };
 
 /// What the explorer knows of a place before it has seen any of it: the area its map covers, the
@@ -192,6 +201,9 @@ class Explorer {
   [[nodiscard]] const std::vector<std::pair<Position2, GaitId>>& trajectory() const {
     return trajectory_;
   }
+  /// [s] when each trajectory() pose was taken, on now()'s clock (0.5 s apart on the simulator;
+  /// a real robot's late control period shows here).
+  [[nodiscard]] const std::vector<Seconds>& trajectoryTimes() const { return trajectory_times_; }
   /// The goal the robot currently pursues (cell), if any.
   [[nodiscard]] std::optional<CellIndex> currentGoal() const;
   /// Whether the current goal is a cost goal, and of which gait.
@@ -216,6 +228,12 @@ class Explorer {
   /// User goals still held (added, not yet reached or dropped).
   [[nodiscard]] std::size_t userGoalCount() const { return user_goals_.size(); }
 
+  /// Background spatial rounds (round_latency > 0) that were not done when their goals were due,
+  /// so that step() waited for them: on a real robot, a sign that round_latency is too short for
+  /// its CPU. It depends on the machine's speed (a simulated clock runs faster than the wall's),
+  /// so it is not part of result().
+  [[nodiscard]] int lateRounds() const { return late_rounds_; }
+
   /// Forces the goal-set-changed flag (tests: a goal change must trigger a replan).
   void markGoalsChanged() { goals_changed_ = true; }
 
@@ -235,7 +253,28 @@ class Explorer {
   void lookAroundAtStart();
   void mapFrame();
   void measureCost();
+  struct Reached {
+    CellIndex cell;
+    float gain;
+  };
+  /// A spatial identification under way on a background thread (round_latency > 0).
+  struct SpatialRound;
   void updateSpatialGoals();
+  /// Valid robot positions reachable from the robot, inside the bounds: the candidates of a
+  /// spatial identification (refreshes valid_).
+  [[nodiscard]] Layer spatialCandidates();
+  /// Identifies the spatial goals on `grid` with `spatial` and retires the `reached` goals whose
+  /// gain did not fall (marking cells of `grid`). Touches no member: it runs on a background
+  /// thread for round_latency > 0.
+  static std::vector<CellIndex> identifySpatialGoals(mapping::SpatialGoals& spatial,
+                                                     mapping::ElevationGrid& grid,
+                                                     const Layer& candidates,
+                                                     const std::array<double, 4>& bounds,
+                                                     const std::vector<Reached>& reached);
+  /// Takes up an identification's goals and candidates.
+  void adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates);
+  /// Starts a background round, or takes up the pending one once its time has come.
+  void runSpatialRound(Seconds t);
   /// The grid's descriptors, brought up to date (the 9-bin colour-histogram descriptors
   /// ta(ν), Section 4.2).
   [[nodiscard]] learning::DescriptorTable currentDescriptors();
@@ -299,11 +338,9 @@ class Explorer {
   bool sampling_ = false;
   bool looking_around_ = false;
   bool spatial_stale_ = false;  ///< a spatial goal was reached since the last identification
-  struct Reached {
-    CellIndex cell;
-    float gain;
-  };
   std::vector<Reached> reached_spatial_;
+  std::shared_ptr<SpatialRound> spatial_round_;  ///< the pending background round, if any
+  int late_rounds_ = 0;
   /// Per gait, the linear indices of cost-goal sites whose forward sampling had no room to walk:
   /// they are no longer offered as sites of that gait's goals.
   std::vector<std::set<std::int64_t>> unsampleable_;
@@ -316,6 +353,8 @@ class Explorer {
   bool ended_ = false;
   ExplorationResult result_;
   std::vector<std::pair<Position2, GaitId>> trajectory_;
+  std::vector<Seconds> trajectory_times_;
+  Position2 last_motion_position_ = Position2::Constant(std::numeric_limits<double>::quiet_NaN());
   std::vector<int> prev_cost_goals_;
 };
 

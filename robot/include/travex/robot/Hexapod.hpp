@@ -32,6 +32,10 @@ struct MotionSample {
   Seconds turn_time = 0.0;    ///< [s] part of the step spent turning in place
   Meters distance = 0.0;      ///< [m] distance walked during the step (true motion)
   double speed_factor = 1.0;  ///< noise factor drawn for the step
+  /// The localisation jumped during the step (a relocalisation, a loop closure): `pose` is not
+  /// reached from the previous step's by walking. The explorer restarts the cost measurement
+  /// (Eq. 19 measures the path between poses). The simulator never sets it.
+  bool relocalised = false;
 };
 
 /// Kinematic hexapod on a world.

@@ -75,7 +75,9 @@ class RobotInterface {
   /// is not after the previous one), `pose` the localisation then, `gait` the gait used, `state`
   /// Walking only while it walked (TurningInPlace while it turned: cost is measured only over
   /// walking), `walk_time` and `distance` the time walked [s] and distance walked [m] in the
-  /// period (the path length and the stuck reflex use them).
+  /// period (the path length and the stuck reflex use them), `relocalised` true when the
+  /// localisation jumped during the period (the cost measurement then restarts; a jump of more
+  /// than two map cells beyond `distance` is taken as one even when the flag is not set).
   [[nodiscard]] virtual const MotionSample& lastMotion() const = 0;
   /// Where the footprint touches an obstacle [m, map frame], when motionState() is Blocked (the
   /// contact a legged robot's feet or a bumper report); empty otherwise.

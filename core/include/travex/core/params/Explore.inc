@@ -9,6 +9,7 @@ TRAVEX_PARAM(octree_rate, "", "Hz", 1.0, 1.0, 1.0, 1e-3, 100, false, "rate at wh
 TRAVEX_PARAM(max_sites_per_goal, "", "-", 24, 24, 24, 0, 1e6, true, "sites kept per cost goal in the GTSP (evenly spaced subset; 0 = all)")
 TRAVEX_PARAM(no_progress_timeout, "", "s", 900, 900, 900, 1, 1e7, false, "an exploration that reaches no goal and walks nowhere this long ends (finished: false)")
 TRAVEX_PARAM(look_around_at_goals, "", "-", 1, 1, 1, 0, 1, true, "turn in place once at every reached spatial goal (1) or not (0)")
+TRAVEX_PARAM(round_latency, "", "s", 0, 0, 0, 0, 60, false, "0: spatial goal identification runs inside the control step; > 0: it runs on a background thread from a copy of the map and its goals are taken up this long after the round began (the step waits only if it is not done by then), so an on-board control step stays short; a seed still gives one run")
 TRAVEX_PARAM(goal_commitment, "", "-", 1, 1, 1, 0, 1, true, "after a goal-set change keep pursuing the current goal while it is still a goal (1) or sequence afresh (0)")
 TRAVEX_PARAM(classify_new_cells, "", "-", 1, 1, 1, 0, 1, true, "before each plan, assign the cells mapped since the last learning round to the current terrain classes (1) or leave them at c_max until the next round (0)")
 TRAVEX_PARAM(keep_informative_site, "", "-", 1, 1, 1, 0, 1, true, "with goal_commitment, keep a pursued spatial site that still sees unknown cells when its representative moves beyond cluster_radius (1), or sequence afresh (0)")
