@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <set>
 #include <stdexcept>
@@ -13,12 +15,46 @@
 
 namespace {
 
-TEST(Parallel, ResolveThreadsTakesACountOrOnePerHardwareThread) {
+/// The CPUs this thread may run on (its affinity mask).
+cpu_set_t usableCpus() {
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  EXPECT_EQ(::sched_getaffinity(0, sizeof(mask), &mask), 0);
+  return mask;
+}
+
+TEST(Parallel, ResolveThreadsTakesACountOrOnePerUsableCpu) {
   EXPECT_EQ(travex::resolveThreads(1), 1);
   EXPECT_EQ(travex::resolveThreads(5), 5);
-  const unsigned hw = std::thread::hardware_concurrency();
-  EXPECT_EQ(travex::resolveThreads(0), hw == 0 ? 1 : static_cast<int>(hw));
+  const cpu_set_t mask = usableCpus();
+  EXPECT_EQ(travex::resolveThreads(0), std::max(1, CPU_COUNT(&mask)));
   EXPECT_EQ(travex::resolveThreads(-3), travex::resolveThreads(0));
+}
+
+TEST(Parallel, ResolveThreadsCountsOnlyTheCpusOfTheAffinityMask) {
+  // As under `taskset -c 0` or a container's cpuset: the machine still reports all its hardware
+  // threads, but the process may run on one, and 0 must mean one worker, not hardware_concurrency.
+  const cpu_set_t mask = usableCpus();
+  if (CPU_COUNT(&mask) < 2)
+    GTEST_SKIP() << "this process may use " << CPU_COUNT(&mask)
+                 << " CPU; restricting it to one would change nothing";
+  int first = 0;
+  while (!CPU_ISSET(first, &mask)) ++first;
+  const pid_t child = ::fork();  // the restriction stays in the child, away from other tests
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(first, &one);
+    if (::sched_setaffinity(0, sizeof(one), &one) != 0) ::_exit(255);
+    ::_exit(std::min(travex::resolveThreads(0), 254));  // the exit status carries the count
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child died of signal " << WTERMSIG(status);
+  ASSERT_NE(WEXITSTATUS(status), 255) << "sched_setaffinity to CPU " << first << " failed";
+  EXPECT_EQ(WEXITSTATUS(status), 1) << "resolveThreads(0) with one usable CPU of "
+                                    << std::thread::hardware_concurrency() << " hardware threads";
 }
 
 TEST(Parallel, EveryItemRunsOnceOnAWorkerBelowTheCount) {

@@ -70,7 +70,7 @@ TEST(SpatialGoals, OptionsFromParameters) {
   EXPECT_DOUBLE_EQ(l.cluster_radius, 2.0);
   EXPECT_EQ(s.min_new_cells, 10);  // the redundancy filter, both profiles
   EXPECT_EQ(l.min_new_cells, 10);
-  EXPECT_EQ(s.threads, 1);  // one worker unless asked (`threads`, 0 = every hardware thread)
+  EXPECT_EQ(s.threads, 1);  // one worker unless asked (`threads`, 0 = every usable CPU)
 }
 
 TEST(SpatialGoals, CellGainOnAKnownBorder) {

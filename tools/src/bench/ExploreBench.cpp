@@ -5,8 +5,8 @@
 // Measured: the wall time of every step of one proposed exploration (seed 1, the CLI's
 // parameters) of courtyard-small and, without --quick, courtyard-large; the simulated sensor's
 // ray casting is included (a real robot's driver would convert its camera's frame instead).
-// With more than one hardware thread the same exploration runs again on all of them (the
-// `threads` parameter), against the one-worker run.
+// When this process may use more than one CPU the same exploration runs again with a worker on
+// each (the `threads` parameter at 0), against the one-worker run.
 // Per-step latencies are a distribution, which Google Benchmark's mean cannot give: each step
 // is timed with the steady clock.
 
@@ -55,8 +55,8 @@ StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int thread
   return t;
 }
 
-/// One worker against the control period; with more hardware threads, the same exploration on
-/// all of them against the one-worker run (the slow modules' rounds: spatial information gain,
+/// One worker against the control period; with more usable CPUs, the same exploration with a
+/// worker on each against the one-worker run (the slow modules' rounds: spatial information gain,
 /// GTSP distance matrix). The run is the same on any number of workers.
 std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::string& name) {
   const double period_ms = 1000.0 * robot::RobotInterface::kControlPeriod;

@@ -196,7 +196,8 @@ void runProfile(const std::string& name, double resolution, double sensor_range,
                   1e3 * t_naive, note});
   rows.push_back({"cell gain I_cell (Eq. 10) " + name, 1e3 * t_cell, "ms", "", 0.0,
                   "target: identify < 100 ms on one core"});
-  // The same identification on every hardware thread (the `threads` parameter) against one.
+  // The same identification with a worker on every CPU this process may use (the `threads`
+  // parameter at 0) against one.
   const int hw = resolveThreads(0);
   if (hw < 2) return;
   SpatialGoalOptions all_opt = opt;

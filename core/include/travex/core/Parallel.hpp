@@ -3,8 +3,13 @@
 // gain, the GTSP distance matrix): on a robot's multi-core CPU they would otherwise hold up the
 // 20 Hz control loop (docs/benchmarks.md, "Explorer step latency").
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cstddef>
 #include <exception>
 #include <mutex>
@@ -14,9 +19,28 @@
 
 namespace travex {
 
-/// The number of workers for a `threads` setting: itself when ≥ 1, one per hardware thread for 0.
+/// The number of workers for a `threads` setting: itself when ≥ 1; for 0 (or less), one per CPU
+/// this process may use. On Linux that is the calling thread's affinity mask (sched_getaffinity:
+/// `taskset`, a container's or batch job's cpuset), which can be far fewer than the machine's
+/// std::thread::hardware_concurrency(); elsewhere, or when the mask cannot be read, the latter.
+/// Never below 1.
 [[nodiscard]] inline int resolveThreads(int threads) {
   if (threads >= 1) return threads;
+#if defined(__linux__)
+  // cpu_set_t holds 1024 CPUs; a kernel configured for more answers EINVAL, so grow the mask.
+  for (int cpus = 1024; cpus <= (1 << 16); cpus *= 2) {
+    cpu_set_t* mask = CPU_ALLOC(cpus);
+    if (mask == nullptr) break;
+    const std::size_t size = CPU_ALLOC_SIZE(cpus);
+    CPU_ZERO_S(size, mask);
+    const int rc = ::sched_getaffinity(0, size, mask);
+    const int err = errno;
+    const int count = rc == 0 ? CPU_COUNT_S(size, mask) : 0;
+    CPU_FREE(mask);
+    if (rc == 0) return std::max(1, count);
+    if (err != EINVAL) break;
+  }
+#endif
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 

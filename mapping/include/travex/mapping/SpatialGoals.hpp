@@ -36,8 +36,8 @@ struct SpatialGoalOptions {
   /// A representative is kept only if at least this many of the counting cells it observes are
   /// observed by no higher-gain kept goal (0 keeps every representative of Algorithm 3).
   int min_new_cells = 10;
-  /// Workers of computeInformationGain (0 = one per hardware thread); the gain does not depend
-  /// on it (each sensing cell's sum is one worker's).
+  /// Workers of computeInformationGain (0 = one per CPU this process may use); the gain does not
+  /// depend on it (each sensing cell's sum is one worker's).
   int threads = 1;
 
   /// From sensor_range, cluster_radius, cluster_min_cells, camera_height, gain_stride,

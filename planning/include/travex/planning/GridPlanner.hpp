@@ -89,8 +89,8 @@ class GridPlanner {
   /// D(i, j) = cost of the cheapest path sources[i] → targets[j] (Eq. 6): one Dijkstra per source
   /// that stops once every target is settled. +inf when targets[j] cannot be reached or either
   /// end is invalid (never a made-up cost); 0 when sources[i] == targets[j] is valid. The
-  /// sources' searches run on `threads` workers (0 = one per hardware thread); the matrix does
-  /// not depend on their number.
+  /// sources' searches run on `threads` workers (0 = one per CPU this process may use); the matrix
+  /// does not depend on their number.
   [[nodiscard]] Eigen::MatrixXd distanceMatrix(const std::vector<CellIndex>& sources,
                                                const std::vector<CellIndex>& targets,
                                                int threads = 1) const;
