@@ -10,6 +10,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(TRAVEX_BUILD_TESTS "Build the GoogleTest suite" ON)
+# A project that add_subdirectory()s travex links its static libraries into its own programs and
+# does not want travex's libraries, headers, package files, executables and worlds in its install.
+option(TRAVEX_INSTALL "Generate travex's install rules" ${PROJECT_IS_TOP_LEVEL})
 set(TRAVEX_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared test data (../shared/data beside the checkout)")
 
@@ -36,7 +39,9 @@ add_subdirectory(planning)
 add_subdirectory(robot)
 add_subdirectory(tools)
 add_subdirectory(datasets)
-include(cmake/TravexInstall.cmake)
+if(TRAVEX_INSTALL)
+  include(cmake/TravexInstall.cmake)
+endif()
 
 if(TRAVEX_BUILD_TESTS)
   enable_testing()

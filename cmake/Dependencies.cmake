@@ -21,7 +21,9 @@ find_package(benchmark REQUIRED)
 # The modules link PCL and rosbag privately, so an installed consumer sees only their libraries.
 function(travex_install_helper target name)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
-  install(TARGETS ${target} EXPORT travexTargets)
+  if(TRAVEX_INSTALL)
+    install(TARGETS ${target} EXPORT travexTargets)
+  endif()
 endfunction()
 
 # OctoMap exports variables only: wrap them in an imported target.

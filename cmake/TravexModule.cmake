@@ -2,10 +2,11 @@
 # globbed from src/*.cpp (CONFIGURE_DEPENDS picks up new files), public headers in
 # include/travex/<module>/. A module with no sources yet is an interface library.
 #
-# Each module is installed (the library, its include/ tree) into the travexTargets export set
-# under EXPORT_NAME <module>, so the installed travex::<module> (cmake/travexConfig.cmake.in)
-# names the same target as the in-tree alias. SYSTEM_INCLUDES are build-tree only: the packages
-# they come from (OpenCV) put the same directories on their own imported targets.
+# With TRAVEX_INSTALL on, each module is installed (the library, its include/ tree) into the
+# travexTargets export set under EXPORT_NAME <module>, so the installed travex::<module>
+# (cmake/travexConfig.cmake.in) names the same target as the in-tree alias. SYSTEM_INCLUDES are
+# build-tree only: the packages they come from (OpenCV) put the same directories on their own
+# imported targets.
 function(travex_module name)
   cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS;SYSTEM_INCLUDES" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
@@ -35,9 +36,13 @@ function(travex_module name)
 endfunction()
 
 # travex_install_module(TARGET NAME): installs TARGET (a module library) as travex::NAME and the
-# module folder's include/ tree (travex/<module>/… headers) under the install prefix.
+# module folder's include/ tree (travex/<module>/… headers) under the install prefix; nothing when
+# TRAVEX_INSTALL is off.
 function(travex_install_module target name)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  if(NOT TRAVEX_INSTALL)
+    return()
+  endif()
   install(TARGETS ${target} EXPORT travexTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()

@@ -24,6 +24,25 @@ foreach(mod core perception mapping learning planning robot tools)
   gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# travex as another project's subdirectory (TRAVEX_INSTALL off there): configured, not built,
+# then installed; about 20 s, mostly the two configures' package searches.
+add_test(NAME SubdirectoryConsumer.InstallsNothingOfTravexUnlessAsked
+         COMMAND ${CMAKE_COMMAND}
+                 -DTRAVEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/subdirectory-consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/subdirectory-consumer
+                 "-DGENERATOR=${CMAKE_GENERATOR}"
+                 -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DC_COMPILER=${CMAKE_C_COMPILER}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/subdirectory-consumer/RunSubdirectoryConsumer.cmake)
+set_tests_properties(SubdirectoryConsumer.InstallsNothingOfTravexUnlessAsked PROPERTIES
+                     LABELS install TIMEOUT 600)
+
+if(NOT TRAVEX_INSTALL)
+  return()
+endif()
+
 # The installed package (cmake/TravexInstall.cmake): `cmake --install` into a fresh prefix under
 # the build folder, then tests/install-consumer configured with find_package(travex), built
 # (-j2, ccache when this build uses it) and run. Needs the whole build (the install copies the

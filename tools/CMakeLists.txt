@@ -24,4 +24,6 @@ add_executable(travex launcher/Launcher.cpp)
 target_compile_options(travex PRIVATE -Wall -Wextra -Wpedantic)
 add_dependencies(travex travex-all travex-lite)
 
-install(TARGETS travex travex-all travex-lite RUNTIME DESTINATION bin)
+if(TRAVEX_INSTALL)
+  install(TARGETS travex travex-all travex-lite RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
