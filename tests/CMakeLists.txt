@@ -62,5 +62,21 @@ add_test(NAME InstallConsumer.FindPackageBuildsAndRuns
                  -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                  -DCONFIG=$<CONFIG>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install-consumer/RunInstallConsumer.cmake)
+# RESOURCE_LOCK: both install tests run `cmake --install` of this build, which writes its
+# install_manifest.txt.
 set_tests_properties(InstallConsumer.FindPackageBuildsAndRuns PROPERTIES LABELS install
-                     TIMEOUT 600)
+                     TIMEOUT 600 RESOURCE_LOCK travex_install)
+
+# The installed executables and the built-in worlds (tools/src/Datasets.hpp): the install, moved,
+# runs `travex bench sim --quick` with the source and build trees hidden in a private mount
+# namespace; skipped where unshare --mount is not allowed. Needs the whole build; about 15 s.
+add_test(NAME InstalledTravex.FindsItsWorldsWithoutTheSourceTree
+         COMMAND ${CMAKE_COMMAND}
+                 -DTRAVEX_BUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DTRAVEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DBINDIR=${CMAKE_INSTALL_BINDIR}
+                 -DDATADIR=${CMAKE_INSTALL_DATADIR}
+                 -DCONFIG=$<CONFIG>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install-consumer/RunInstalledWorlds.cmake)
+set_tests_properties(InstalledTravex.FindsItsWorldsWithoutTheSourceTree PROPERTIES LABELS install
+                     TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIP: " RESOURCE_LOCK travex_install)

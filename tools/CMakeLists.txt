@@ -11,8 +11,13 @@ target_include_directories(travex-all PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
 target_link_libraries(travex-all PRIVATE travex::robot CLI11::CLI11 benchmark::benchmark
                                          Threads::Threads)
 target_compile_options(travex-all PRIVATE -Wall -Wextra -Wpedantic)
+# The built-in worlds (src/Datasets.hpp): $TRAVEX_DATASETS, else the installed copy beside the
+# executable (datasets/CMakeLists.txt installs it), else the source tree's.
+file(RELATIVE_PATH datasets_from_bin "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/travex/datasets")
 target_compile_definitions(travex-all PRIVATE TRAVEX_SHARED_DATA="${TRAVEX_SHARED_DATA}"
-                           TRAVEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                           TRAVEX_SOURCE_DATASETS="${PROJECT_SOURCE_DIR}/datasets"
+                           TRAVEX_INSTALLED_DATASETS_FROM_BIN="${datasets_from_bin}")
 
 set(lite_srcs src/main.cpp src/Common.cpp src/GtspCommand.cpp src/ParamsCommand.cpp)
 add_executable(travex-lite ${lite_srcs})

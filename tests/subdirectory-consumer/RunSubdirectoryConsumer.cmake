@@ -1,7 +1,7 @@
 # The SubdirectoryConsumer test (cmake -P): configures tests/subdirectory-consumer, which
 # add_subdirectory()s travex, and installs it without building anything. By default travex is
 # not the top-level project, so TRAVEX_INSTALL is OFF and the install holds the consumer's one
-# file: no travex library, header, CMake package or executable. With -DTRAVEX_INSTALL=ON
+# file: no travex library, header, CMake package, executable or world. With -DTRAVEX_INSTALL=ON
 # the generated install script has travex's rules again.
 #
 # -D variables: TRAVEX_SOURCE_DIR, CONSUMER_SOURCE_DIR, WORK_DIR (emptied first), GENERATOR,
@@ -58,7 +58,8 @@ foreach(s ${scripts})
   file(READ "${s}" text)
   string(APPEND rules "${text}")
 endforeach()
-foreach(rule "travexTargets.cmake" "travexConfig.cmake" "libtravex_robot.a" "travex-all")
+foreach(rule "travexTargets.cmake" "travexConfig.cmake" "libtravex_robot.a" "travex-all"
+             "share/travex/datasets/worlds")
   string(FIND "${rules}" "${rule}" at)
   if(at EQUAL -1)
     message(FATAL_ERROR "with -DTRAVEX_INSTALL=ON, travex's install scripts do not name ${rule}")

@@ -20,8 +20,7 @@ struct BenchResult {
 };
 
 struct BenchContext {
-  std::string shared_data;  ///< ../shared/data
-  std::string source_dir;   ///< the repository root
+  std::string shared_data;  ///< ../shared/data; the built-in worlds come from findDataset()
   bool quick = false;       ///< --quick: fewer repetitions / instances
 };
 

@@ -92,7 +92,7 @@ class BenchCommand : public Command {
       if (b.name == bench_) spec = &b;
     if (!spec)
       throw InvalidConfig("NAME: unknown benchmark '" + bench_ + "' (travex bench --list)");
-    BenchContext ctx{TRAVEX_SHARED_DATA, TRAVEX_SOURCE_DIR, quick_};
+    BenchContext ctx{TRAVEX_SHARED_DATA, quick_};
     const auto rows = spec->run(ctx);
     nlohmann::json j{
         {"bench", bench_}, {"machine", machineDescription()}, {"results", nlohmann::json::array()}};

@@ -18,6 +18,7 @@
 
 #include "Bench.hpp"
 #include "Common.hpp"
+#include "Datasets.hpp"
 #include "WorldParams.hpp"
 #include "travex/core/Format.hpp"
 #include "travex/core/Parallel.hpp"
@@ -36,10 +37,10 @@ struct StepTimes {
   }
 };
 
-StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int threads) {
+StepTimes timeSteps(const std::string& name, int threads) {
   // The world and parameters exactly as `travex explore --world` resolves them.
   auto [world, p] =
-      loadWorldWithParameters(ctx.source_dir + "/datasets/worlds/" + name, CommonOptions{});
+      loadWorldWithParameters(findDataset("worlds/" + name).string(), CommonOptions{});
   p.set("threads", threads);
   robot::Explorer e(
       world, p, robot::ExplorerOptions::fromParameters(p, robot::ExplorationMethod::Proposed), 1);
@@ -58,9 +59,9 @@ StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int thread
 /// One worker against the control period; with more usable CPUs, the same exploration with a
 /// worker on each against the one-worker run (the slow modules' rounds: spatial information gain,
 /// GTSP distance matrix). The run is the same on any number of workers.
-std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::string& name) {
+std::vector<BenchResult> exploreLatency(const std::string& name) {
   const double period_ms = 1000.0 * robot::RobotInterface::kControlPeriod;
-  const StepTimes one = timeSteps(ctx, name, 1);
+  const StepTimes one = timeSteps(name, 1);
   const auto over = [&](const StepTimes& t) {
     return static_cast<double>(std::count_if(t.sorted_ms.begin(), t.sorted_ms.end(),
                                              [&](double v) { return v > period_ms; }));
@@ -78,7 +79,7 @@ std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::stri
                   0.0, formatNumber(over(one)) + " of " + std::to_string(one.sorted_ms.size())});
   const int hw = resolveThreads(0);
   if (hw < 2) return rows;
-  const StepTimes all = timeSteps(ctx, name, hw);
+  const StepTimes all = timeSteps(name, hw);
   const std::string same =
       all.simulated == one.simulated && all.sorted_ms.size() == one.sorted_ms.size()
           ? "the same run"
@@ -95,9 +96,9 @@ std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::stri
 }
 
 std::vector<BenchResult> runExploreBench(const BenchContext& ctx) {
-  std::vector<BenchResult> rows = exploreLatency(ctx, "courtyard-small");
+  std::vector<BenchResult> rows = exploreLatency("courtyard-small");
   if (!ctx.quick) {
-    const auto large = exploreLatency(ctx, "courtyard-large");
+    const auto large = exploreLatency("courtyard-large");
     rows.insert(rows.end(), large.begin(), large.end());
   }
   return rows;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "Bench.hpp"
+#include "Datasets.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Parameters.hpp"
 #include "travex/robot/Controller.hpp"
@@ -29,8 +30,9 @@ using robot::World;
 
 volatile std::size_t g_sink = 0;  ///< keeps the measured clouds alive
 
-std::shared_ptr<const World> loadWorld(const BenchContext& ctx, const std::string& name) {
-  return std::make_shared<const World>(World::load(ctx.source_dir + "/datasets/worlds/" + name));
+/// A built-in world (datasets/worlds/<name>, wherever findDataset finds it).
+std::shared_ptr<const World> loadWorld(const std::string& name) {
+  return std::make_shared<const World>(World::load(findDataset("worlds/" + name)));
 }
 
 /// Poses spread along the world's first tour, facing along it.
@@ -115,8 +117,8 @@ double measureWalk(const std::shared_ptr<const World>& w,
 
 std::vector<BenchResult> runSimBench(const BenchContext& ctx) {
   const double t = ctx.quick ? 0.2 : 1.0;
-  const auto small = loadWorld(ctx, "courtyard-small");
-  const auto large = loadWorld(ctx, "courtyard-large");
+  const auto small = loadWorld("courtyard-small");
+  const auto large = loadWorld("courtyard-large");
   const auto small_scene = std::make_shared<const robot::TerrainScene>(*small);
   const auto large_scene = std::make_shared<const robot::TerrainScene>(*large);
   std::vector<BenchResult> rows;
