@@ -13,6 +13,19 @@ option(TRAVEX_BUILD_TESTS "Build the GoogleTest suite" ON)
 # A project that add_subdirectory()s travex links its static libraries into its own programs and
 # does not want travex's libraries, headers, package files, executables and worlds in its install.
 option(TRAVEX_INSTALL "Generate travex's install rules" ${PROJECT_IS_TOP_LEVEL})
+# GCC's target_clones resolves the AVX2 or baseline kernel (mapping/src/SpatialGoals.cpp) in an
+# ifunc resolver, which the dynamic loader runs before ThreadSanitizer's runtime is set up: a TSan
+# build crashes there before main.
+option(TRAVEX_TARGET_CLONES "Compile the viewshed kernel for AVX2 and baseline x86-64" ON)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _travex_build_type)
+if(TRAVEX_TARGET_CLONES AND "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_travex_build_type}}"
+                            MATCHES "-fsanitize=([a-z,]*,)?thread")
+  message(WARNING "TRAVEX_TARGET_CLONES is ON but CMAKE_CXX_FLAGS has -fsanitize=thread, whose "
+                  "programs crash in target_clones' ifunc resolver: building without the clones. "
+                  "Pass -DTRAVEX_TARGET_CLONES=OFF to silence this.")
+  set(TRAVEX_TARGET_CLONES OFF)
+endif()
+unset(_travex_build_type)
 set(TRAVEX_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared test data (../shared/data beside the checkout)")
 

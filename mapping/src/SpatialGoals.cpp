@@ -46,6 +46,15 @@ void traverse(int tx, int ty, Visit&& visit) {
   }
 }
 
+// Compiled for AVX2 and baseline x86-64, chosen at load time by an ifunc resolver. CMake's
+// TRAVEX_TARGET_CLONES=OFF (a ThreadSanitizer build, whose runtime is not up yet when the
+// dynamic loader runs the resolver) keeps only the baseline.
+#if !defined(TRAVEX_TARGET_CLONES) || TRAVEX_TARGET_CLONES
+#define TRAVEX_VIEWSHED_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define TRAVEX_VIEWSHED_CLONES
+#endif
+
 using v8f = float __attribute__((vector_size(32)));
 using v8i = std::int32_t __attribute__((vector_size(32)));
 
@@ -56,7 +65,7 @@ using v8i = std::int32_t __attribute__((vector_size(32)));
 /// nodes). `sat` (row pitch `sat_pitch`) is the summed-area table of counting cells over the padded
 /// grid, (x0, y0) the first lane's padded cell and lane_span the padded columns to the last lane;
 /// together with skip_end and box they let the walk skip subtrees that hold no counting cell.
-__attribute__((target_clones("avx2", "default"))) void viewshedLanes(
+TRAVEX_VIEWSHED_CLONES void viewshedLanes(
     const float* hg, const float* blk, const float* ublk, const std::int32_t* offset,
     const float* inv_far, const float* inv_near, const float* target_inv, const std::int32_t* depth,
     const std::uint8_t* branch, const std::int32_t* skip_end, const std::int32_t* box,
