@@ -24,6 +24,25 @@ foreach(mod core perception mapping learning planning robot tools)
   gtest_discover_tests(test_${mod} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# travex as another project's subdirectory (TRAVEX_INSTALL off there): configured, not built,
+# then installed; about 20 s, mostly the two configures' package searches.
+add_test(NAME SubdirectoryConsumer.InstallsNothingOfTravexUnlessAsked
+         COMMAND ${CMAKE_COMMAND}
+                 -DTRAVEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/subdirectory-consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/subdirectory-consumer
+                 "-DGENERATOR=${CMAKE_GENERATOR}"
+                 -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DC_COMPILER=${CMAKE_C_COMPILER}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/subdirectory-consumer/RunSubdirectoryConsumer.cmake)
+set_tests_properties(SubdirectoryConsumer.InstallsNothingOfTravexUnlessAsked PROPERTIES
+                     LABELS install TIMEOUT 600)
+
+if(NOT TRAVEX_INSTALL)
+  return()
+endif()
+
 # The installed package (cmake/TravexInstall.cmake): `cmake --install` into a fresh prefix under
 # the build folder, then tests/install-consumer configured with find_package(travex), built
 # (-j2, ccache when this build uses it) and run. Needs the whole build (the install copies the
@@ -43,5 +62,21 @@ add_test(NAME InstallConsumer.FindPackageBuildsAndRuns
                  -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                  -DCONFIG=$<CONFIG>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install-consumer/RunInstallConsumer.cmake)
+# RESOURCE_LOCK: both install tests run `cmake --install` of this build, which writes its
+# install_manifest.txt.
 set_tests_properties(InstallConsumer.FindPackageBuildsAndRuns PROPERTIES LABELS install
-                     TIMEOUT 600)
+                     TIMEOUT 600 RESOURCE_LOCK travex_install)
+
+# The installed executables and the built-in worlds (tools/src/Datasets.hpp): the install, moved,
+# runs `travex bench sim --quick` with the source and build trees hidden in a private mount
+# namespace; skipped where unshare --mount is not allowed. Needs the whole build; about 15 s.
+add_test(NAME InstalledTravex.FindsItsWorldsWithoutTheSourceTree
+         COMMAND ${CMAKE_COMMAND}
+                 -DTRAVEX_BUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DTRAVEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DBINDIR=${CMAKE_INSTALL_BINDIR}
+                 -DDATADIR=${CMAKE_INSTALL_DATADIR}
+                 -DCONFIG=$<CONFIG>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install-consumer/RunInstalledWorlds.cmake)
+set_tests_properties(InstalledTravex.FindsItsWorldsWithoutTheSourceTree PROPERTIES LABELS install
+                     TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIP: " RESOURCE_LOCK travex_install)

@@ -5,10 +5,10 @@
 // Measured: the wall time of every step of one proposed exploration (seed 1, the CLI's
 // parameters) of courtyard-small and, without --quick, courtyard-large; the simulated sensor's
 // ray casting is included (a real robot's driver would convert its camera's frame instead).
-// With more than one hardware thread the same exploration runs again on all of them (the
-// `threads` parameter), against the one-worker run; and its first minute with the spatial
-// identification on a background thread (`round_latency` 1 s), paced in real time, against the
-// same minute with the identification inside the step.
+// When this process may use more than one CPU the same exploration runs again with a worker on
+// each (the `threads` parameter at 0), against the one-worker run; and its first 90 simulated
+// seconds with the spatial identification on a background thread (`round_latency` 1 s), paced
+// in real time, against the same seconds with the identification inside the step.
 // Per-step latencies are a distribution, which Google Benchmark's mean cannot give: each step
 // is timed with the steady clock.
 
@@ -21,6 +21,7 @@
 
 #include "Bench.hpp"
 #include "Common.hpp"
+#include "Datasets.hpp"
 #include "WorldParams.hpp"
 #include "travex/core/Format.hpp"
 #include "travex/core/Parallel.hpp"
@@ -44,11 +45,11 @@ struct StepTimes {
 /// `paced` each step starts on a 50 ms wall-clock tick, as a robot's loop would (a step that
 /// overruns its period starts the next one at once): only then does a background round have the
 /// wall time its latency promises.
-StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int threads,
-                    Seconds round_latency = 0.0, Seconds real_time = 0.0, bool paced = false) {
+StepTimes timeSteps(const std::string& name, int threads, Seconds round_latency = 0.0,
+                    Seconds real_time = 0.0, bool paced = false) {
   // The world and parameters exactly as `travex explore --world` resolves them.
   auto [world, p] =
-      loadWorldWithParameters(ctx.source_dir + "/datasets/worlds/" + name, CommonOptions{});
+      loadWorldWithParameters(findDataset("worlds/" + name).string(), CommonOptions{});
   p.set("threads", threads);
   p.set("round_latency", round_latency);
   robot::Explorer e(
@@ -73,12 +74,12 @@ StepTimes timeSteps(const BenchContext& ctx, const std::string& name, int thread
   return t;
 }
 
-/// One worker against the control period; with more hardware threads, the same exploration on
-/// all of them against the one-worker run (the slow modules' rounds: spatial information gain,
+/// One worker against the control period; with more usable CPUs, the same exploration with a
+/// worker on each against the one-worker run (the slow modules' rounds: spatial information gain,
 /// GTSP distance matrix). The run is the same on any number of workers.
-std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::string& name) {
+std::vector<BenchResult> exploreLatency(const std::string& name) {
   const double period_ms = 1000.0 * robot::RobotInterface::kControlPeriod;
-  const StepTimes one = timeSteps(ctx, name, 1);
+  const StepTimes one = timeSteps(name, 1);
   const auto over = [&](const StepTimes& t) {
     return static_cast<double>(std::count_if(t.sorted_ms.begin(), t.sorted_ms.end(),
                                              [&](double v) { return v > period_ms; }));
@@ -98,8 +99,8 @@ std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::stri
   // first kPaced simulated seconds at 20 steps a wall second, against the same seconds with the
   // rounds inside the step (the runs differ once the first goals arrive 1 s later).
   constexpr Seconds kPaced = 90.0;
-  const StepTimes inside = timeSteps(ctx, name, 1, 0.0, kPaced);
-  const StepTimes background = timeSteps(ctx, name, 1, 1.0, kPaced, true);
+  const StepTimes inside = timeSteps(name, 1, 0.0, kPaced);
+  const StepTimes background = timeSteps(name, 1, 1.0, kPaced, true);
   const std::string paced = "first " + formatNumber(kPaced) +
                             " s in real time, round_latency 1 s, " +
                             std::to_string(background.late_rounds) + " rounds late";
@@ -118,7 +119,7 @@ std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::stri
                       std::to_string(inside.sorted_ms.size())});
   const int hw = resolveThreads(0);
   if (hw < 2) return rows;
-  const StepTimes all = timeSteps(ctx, name, hw);
+  const StepTimes all = timeSteps(name, hw);
   const std::string same =
       all.simulated == one.simulated && all.sorted_ms.size() == one.sorted_ms.size()
           ? "the same run"
@@ -135,9 +136,9 @@ std::vector<BenchResult> exploreLatency(const BenchContext& ctx, const std::stri
 }
 
 std::vector<BenchResult> runExploreBench(const BenchContext& ctx) {
-  std::vector<BenchResult> rows = exploreLatency(ctx, "courtyard-small");
+  std::vector<BenchResult> rows = exploreLatency("courtyard-small");
   if (!ctx.quick) {
-    const auto large = exploreLatency(ctx, "courtyard-large");
+    const auto large = exploreLatency("courtyard-large");
     rows.insert(rows.end(), large.begin(), large.end());
   }
   return rows;
