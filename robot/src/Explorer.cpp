@@ -512,10 +512,13 @@ void Explorer::runSpatialRound(Seconds t) {
     return;
   }
   if (looking_around_ || !spatial_tick_.due(t)) return;
+  // The candidates first: spatialCandidates() brings the grid's passability up to date, which
+  // the viewshed reads (obstacle cells block rays), so the copy must be taken after it.
+  Layer candidates = spatialCandidates();
   auto round = std::make_shared<SpatialRound>(SpatialRound{t + options_.round_latency,
                                                            grid_,
                                                            spatial_,
-                                                           spatialCandidates(),
+                                                           std::move(candidates),
                                                            std::move(reached_spatial_),
                                                            {},
                                                            {}});

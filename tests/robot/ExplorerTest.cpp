@@ -309,6 +309,37 @@ TEST(Explorer, ABackgroundSpatialRoundArrivesItsLatencyLaterAndGivesOneRunPerSee
     EXPECT_TRUE(path_a[i].first == path_b[i].first) << i;
 }
 
+TEST(Explorer, ABackgroundSpatialRoundSeesTheMapOfTheStepThatStartsIt) {
+  // The round's copy of the map must hold the obstacles of the step that starts it (passability,
+  // which blocks the viewshed's rays), not those of an earlier plan: the first background round
+  // gives the inline round's gain and goals, only later.
+  for (const SensorType sensor : {SensorType::Ring, SensorType::Pinhole}) {
+    SCOPED_TRACE(sensor == SensorType::Ring ? "ring" : "pinhole");
+    const auto w = wallWithAGap(sensor);
+    Parameters p = test::worldParameters(*w);
+    p.set("spatial_goal_min_new_cells", 0);
+    const auto firstRound = [&](double latency) {
+      p.set("round_latency", latency);
+      Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+      while (e.step() && e.spatialGoalCells().empty()) {
+      }
+      return std::make_pair(Layer(e.spatialGoals().informationGain()), e.spatialGoalCells());
+    };
+    const auto [gain, goals] = firstRound(0.0);
+    const auto [later_gain, later_goals] = firstRound(1.0);
+    ASSERT_EQ(gain.rows(), later_gain.rows());
+    ASSERT_EQ(gain.cols(), later_gain.cols());
+    Eigen::Index differing = 0;
+    for (Eigen::Index i = 0; i < gain.size(); ++i) {
+      const float a = gain.data()[i], b = later_gain.data()[i];
+      if (!(a == b || (std::isnan(a) && std::isnan(b)))) ++differing;
+    }
+    EXPECT_EQ(differing, 0) << "cells whose gain differs";
+    ASSERT_EQ(goals.size(), later_goals.size());
+    for (std::size_t i = 0; i < goals.size(); ++i) EXPECT_TRUE((goals[i] == later_goals[i]).all());
+  }
+}
+
 TEST(Explorer, AnOmnidirectionalRingDoesNotLookAroundAtSpatialGoals) {
   const auto run = [](SensorType sensor, int look_around) {
     const auto w = wallWithAGap(sensor);
