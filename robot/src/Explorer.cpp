@@ -252,7 +252,12 @@ Explorer::Explorer(std::shared_ptr<const World> world, RobotInterface* robot, Ex
       learning_tick_(options.learning_rate),
       planning_tick_(options.planning_rate),
       octree_tick_(options.octree_rate),
-      trajectory_tick_(2.0) {
+      trajectory_tick_(2.0),
+      // Two cells, or more under the simulator's localisation noise: independent per step, it
+      // moves two poses apart by a Rayleigh distance of scale sqrt(2) sigma, which passes 6 of
+      // those once in 10^8 steps (two cells at sigma = cell / 2 were passed every 55 steps).
+      jump_slack_(std::max(2.0 * geometry_.resolution,
+                           6.0 * std::sqrt(2.0) * params.get("localization_noise"))) {
   const auto& b = site_.bounds;
   bounds_ = {b.xmin, b.ymin, b.xmax, b.ymax};
   result_.cost_goals_reached.assign(robot_.gaits().size(), 0);
@@ -349,12 +354,12 @@ void Explorer::measureCost() {
   last_motion_stamp_ = m.stamp;
   // A localisation jump (a relocalisation, a loop closure) moves the pose without walking: Eq. 19
   // would divide the window's time by a path the robot never walked. Decision: the driver says
-  // so (relocalised), and a pose that moved more than two cells beyond the distance walked is
-  // taken as a jump too (the simulator's per-step localisation noise is far below a cell; a
-  // real robot's walking odometry gives `distance`). The window restarts at the new pose.
-  const bool jumped = m.relocalised || (last_motion_position_.allFinite() &&
-                                        (m.pose.position - last_motion_position_).norm() >
-                                            m.distance + 2.0 * geometry_.resolution);
+  // so (relocalised), and a pose that moved more than jump_slack_ beyond the distance walked is
+  // taken as a jump too (a real robot's walking odometry gives `distance`). The window restarts
+  // at the new pose.
+  const bool jumped = m.relocalised ||
+                      (last_motion_position_.allFinite() &&
+                       (m.pose.position - last_motion_position_).norm() > m.distance + jump_slack_);
   last_motion_position_ = m.pose.position;
   if (jumped) {
     measurement_.reset();

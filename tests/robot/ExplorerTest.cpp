@@ -898,6 +898,27 @@ TEST(Explorer, ALocalisationJumpRestartsTheCostMeasurement) {
   EXPECT_GT(after_flag, 0.85);
 }
 
+TEST(Explorer, SimulatedLocalisationNoiseIsNoJump) {
+  // The simulator's localisation noise is independent per step, so two poses differ by about
+  // sqrt(2) localization_noise per axis: at half a cell, "more than two cells beyond the distance
+  // walked" was passed every 55 steps, and the restarts left no 5 s window to measure a cost.
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  Parameters p = test::worldParameters(*w);
+  p.set("localization_noise", 0.5 * p.get("cell_size"));
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 3);
+  while (e.step() && e.now() < 150.0) {
+  }
+  e.stop("test");
+  EXPECT_EQ(e.result().relocalisations, 0);
+  std::size_t measured = 0;
+  for (std::size_t g = 0; g < e.models().size(); ++g) {
+    const Layer& c = e.models().model(static_cast<GaitId>(g)).measuredCost();
+    measured += static_cast<std::size_t>(c.isFinite().count());
+  }
+  EXPECT_GT(measured, 0u) << "no cost was measured";
+}
+
 TEST(Explorer, StopEndsTheRunAndFillsTheResult) {
   const auto w = test::tinyWorld();
   if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";

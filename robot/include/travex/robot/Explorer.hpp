@@ -99,8 +99,9 @@ struct ExplorationResult {
   std::size_t frames = 0;                 ///< sensor frames fused into the grid
   std::size_t points_sensed = 0;   ///< points those frames returned (hits; no-returns are dropped)
   std::size_t points_in_grid = 0;  ///< of them, those inside the map's grid
-  /// Localisation jumps (MotionSample::relocalised, or a pose that moved more than two cells
-  /// beyond the distance walked), each of which restarted the cost measurement.
+  /// Localisation jumps (MotionSample::relocalised, or a pose that moved more than two cells,
+  /// or 6·sqrt(2)·localization_noise when that is more, beyond the distance walked), each of
+  /// which restarted the cost measurement.
   int relocalisations = 0;
 };
 
@@ -355,6 +356,9 @@ class Explorer {
   std::vector<std::pair<Position2, GaitId>> trajectory_;
   std::vector<Seconds> trajectory_times_;
   Position2 last_motion_position_ = Position2::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// [m] how far a pose may move beyond the distance walked before it counts as a localisation
+  /// jump: two cells, or 6·sqrt(2)·localization_noise when that is more.
+  Meters jump_slack_ = 0.0;
   std::vector<int> prev_cost_goals_;
 };
 

@@ -77,7 +77,8 @@ class RobotInterface {
   /// walking), `walk_time` and `distance` the time walked [s] and distance walked [m] in the
   /// period (the path length and the stuck reflex use them), `relocalised` true when the
   /// localisation jumped during the period (the cost measurement then restarts; a jump of more
-  /// than two map cells beyond `distance` is taken as one even when the flag is not set).
+  /// than two map cells beyond `distance`, or 6·sqrt(2)·localization_noise when that is more, is
+  /// taken as one even when the flag is not set).
   [[nodiscard]] virtual const MotionSample& lastMotion() const = 0;
   /// Where the footprint touches an obstacle [m, map frame], when motionState() is Blocked (the
   /// contact a legged robot's feet or a bumper report); empty otherwise.
