@@ -4,7 +4,8 @@
 # from), and in a private mount namespace hides the source tree (and the build tree) under an
 # empty tmpfs. There `travex bench sim --quick`, which loads courtyard-small and courtyard-large,
 # must run: from the install beside the executable (bin/../share/travex/datasets), then from
-# $TRAVEX_DATASETS alone; with neither, it must exit 2 with one line naming every path tried.
+# $TRAVEX_DATASETS alone; $TRAVEX_DATASETS must win over the install when both hold the world;
+# with neither, it must exit 2 with one line naming every path tried.
 # Without a mount namespace (unshare --mount, as root or in a user namespace) it prints "SKIP:".
 #
 # -D variables: TRAVEX_BUILD_DIR, TRAVEX_SOURCE_DIR, BINDIR and DATADIR (GNUInstallDirs'), CONFIG.
@@ -115,6 +116,15 @@ foreach(row "pinhole 424x240, courtyard-small frames/s" "ring 10 m, courtyard-la
     message(FATAL_ERROR "travex bench sim printed no '${row}' row:\n${run_out}")
   endif()
 endforeach()
+
+# 2b. $TRAVEX_DATASETS comes before the install: a world there (here a broken one) is the one
+# loaded even though the installed copy exists.
+file(WRITE "${tmp}/shadow/worlds/courtyard-small/world.yaml" "not_a_world_key: 1\n")
+run(variable_first 2 env "TRAVEX_DATASETS=${tmp}/shadow" ${bench})
+string(FIND "${run_err}" "${tmp}/shadow/worlds/courtyard-small/world.yaml" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "with TRAVEX_DATASETS set, travex did not load its world first:\n${run_err}")
+endif()
 
 # 3. From $TRAVEX_DATASETS, with the installed copy gone.
 file(RENAME "${datasets}" "${tmp}/elsewhere")
