@@ -309,6 +309,37 @@ TEST(Explorer, ABackgroundSpatialRoundArrivesItsLatencyLaterAndGivesOneRunPerSee
     EXPECT_TRUE(path_a[i].first == path_b[i].first) << i;
 }
 
+TEST(Explorer, ABackgroundSpatialRoundSeesTheMapOfTheStepThatStartsIt) {
+  // The round's copy of the map must hold the obstacles of the step that starts it (passability,
+  // which blocks the viewshed's rays), not those of an earlier plan: the first background round
+  // gives the inline round's gain and goals, only later.
+  for (const SensorType sensor : {SensorType::Ring, SensorType::Pinhole}) {
+    SCOPED_TRACE(sensor == SensorType::Ring ? "ring" : "pinhole");
+    const auto w = wallWithAGap(sensor);
+    Parameters p = test::worldParameters(*w);
+    p.set("spatial_goal_min_new_cells", 0);
+    const auto firstRound = [&](double latency) {
+      p.set("round_latency", latency);
+      Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+      while (e.step() && e.spatialGoalCells().empty()) {
+      }
+      return std::make_pair(Layer(e.spatialGoals().informationGain()), e.spatialGoalCells());
+    };
+    const auto [gain, goals] = firstRound(0.0);
+    const auto [later_gain, later_goals] = firstRound(1.0);
+    ASSERT_EQ(gain.rows(), later_gain.rows());
+    ASSERT_EQ(gain.cols(), later_gain.cols());
+    Eigen::Index differing = 0;
+    for (Eigen::Index i = 0; i < gain.size(); ++i) {
+      const float a = gain.data()[i], b = later_gain.data()[i];
+      if (!(a == b || (std::isnan(a) && std::isnan(b)))) ++differing;
+    }
+    EXPECT_EQ(differing, 0) << "cells whose gain differs";
+    ASSERT_EQ(goals.size(), later_goals.size());
+    for (std::size_t i = 0; i < goals.size(); ++i) EXPECT_TRUE((goals[i] == later_goals[i]).all());
+  }
+}
+
 TEST(Explorer, AnOmnidirectionalRingDoesNotLookAroundAtSpatialGoals) {
   const auto run = [](SensorType sensor, int look_around) {
     const auto w = wallWithAGap(sensor);
@@ -865,6 +896,27 @@ TEST(Explorer, ALocalisationJumpRestartsTheCostMeasurement) {
   const auto [told, after_flag] = run(0.08, true);  // under two cells: the driver says so
   EXPECT_EQ(told, 1);
   EXPECT_GT(after_flag, 0.85);
+}
+
+TEST(Explorer, SimulatedLocalisationNoiseIsNoJump) {
+  // The simulator's localisation noise is independent per step, so two poses differ by about
+  // sqrt(2) localization_noise per axis: at half a cell, "more than two cells beyond the distance
+  // walked" was passed every 55 steps, and the restarts left no 5 s window to measure a cost.
+  const auto w = test::tinyWorld();
+  if (!w) GTEST_SKIP() << "datasets/worlds/tiny is missing";
+  Parameters p = test::worldParameters(*w);
+  p.set("localization_noise", 0.5 * p.get("cell_size"));
+  Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::Proposed), 3);
+  while (e.step() && e.now() < 150.0) {
+  }
+  e.stop("test");
+  EXPECT_EQ(e.result().relocalisations, 0);
+  std::size_t measured = 0;
+  for (std::size_t g = 0; g < e.models().size(); ++g) {
+    const Layer& c = e.models().model(static_cast<GaitId>(g)).measuredCost();
+    measured += static_cast<std::size_t>(c.isFinite().count());
+  }
+  EXPECT_GT(measured, 0u) << "no cost was measured";
 }
 
 TEST(Explorer, StopEndsTheRunAndFillsTheResult) {
