@@ -457,12 +457,13 @@ std::vector<CellIndex> Explorer::identifySpatialGoals(mapping::SpatialGoals& spa
   return goals;
 }
 
-void Explorer::adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates) {
+void Explorer::adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates,
+                                 Seconds mapped_at) {
   spatial_goals_ = std::move(goals);
   const Layer& gain = spatial_.informationGain();
   if (anyGain(gain)) {
     last_informative_gain_ = gain;
-    last_informative_gain_time_ = now();
+    last_informative_gain_time_ = mapped_at;
   }
   result_.retired_goals = spatial_.retiredCount();
   spatial_ready_ = true;
@@ -475,11 +476,12 @@ void Explorer::updateSpatialGoals() {
   std::vector<CellIndex> goals =
       identifySpatialGoals(spatial_, grid_, candidates, bounds_, reached_spatial_);
   reached_spatial_.clear();
-  adoptSpatialGoals(std::move(goals), std::move(candidates));
+  adoptSpatialGoals(std::move(goals), std::move(candidates), now());
 }
 
 struct Explorer::SpatialRound {
-  Seconds due = 0.0;  ///< [s] now() at which the goals are taken up
+  Seconds due = 0.0;        ///< [s] now() at which the goals are taken up
+  Seconds mapped_at = 0.0;  ///< [s] now() of the map the round identifies on
   mapping::ElevationGrid grid;
   mapping::SpatialGoals spatial;
   Layer candidates;
@@ -496,7 +498,9 @@ void Explorer::runSpatialRound(Seconds t) {
   // the next one.
   if (spatial_round_) {
     if (t + 1e-9 < spatial_round_->due) return;
-    SpatialRound& r = *spatial_round_;
+    // Taken out first: a worker's error, rethrown by get(), leaves no spent round behind.
+    const std::shared_ptr<SpatialRound> round = std::move(spatial_round_);
+    SpatialRound& r = *round;
     if (r.done.wait_for(std::chrono::seconds(0)) != std::future_status::ready) ++late_rounds_;
     r.done.get();  // waits if the worker is late; rethrows its error
     const Layer& marked = r.grid.unobservable();
@@ -504,15 +508,21 @@ void Explorer::runSpatialRound(Seconds t) {
       for (int ix = 0; ix < marked.rows(); ++ix)
         if (marked(ix, iy) > 0.5f) grid_.markUnobservable(CellIndex(ix, iy));
     spatial_ = std::move(r.spatial);
+    // A goal reached while the round ran looked around where the round's goals near it would
+    // look: those within c_radius of it wait for the next round, which sees what it saw.
     std::vector<CellIndex> goals = std::move(r.goals);
+    const double r2 = std::pow(options_.commitment_radius / geometry_.resolution, 2) + 1e-9;
     for (const auto& reached : reached_spatial_)
       goals.erase(std::remove_if(goals.begin(), goals.end(),
-                                 [&](const CellIndex& c) { return (c == reached.cell).all(); }),
+                                 [&](const CellIndex& c) {
+                                   const CellIndex d = c - reached.cell;
+                                   return static_cast<double>(d.x()) * d.x() +
+                                              static_cast<double>(d.y()) * d.y() <=
+                                          r2;
+                                 }),
                   goals.end());
     const bool reached_meanwhile = !reached_spatial_.empty();
-    Layer candidates = std::move(r.candidates);
-    spatial_round_.reset();
-    adoptSpatialGoals(std::move(goals), std::move(candidates));
+    adoptSpatialGoals(std::move(goals), std::move(r.candidates), r.mapped_at);
     spatial_stale_ = reached_meanwhile;
     return;
   }
@@ -521,6 +531,7 @@ void Explorer::runSpatialRound(Seconds t) {
   // the viewshed reads (obstacle cells block rays), so the copy must be taken after it.
   Layer candidates = spatialCandidates();
   auto round = std::make_shared<SpatialRound>(SpatialRound{t + options_.round_latency,
+                                                           now(),
                                                            grid_,
                                                            spatial_,
                                                            std::move(candidates),

@@ -246,7 +246,24 @@ void reachedGoalsStayDone(double latency) {
   std::vector<std::pair<CellIndex, Seconds>> reached;
   std::optional<CellIndex> goal;
   int count = 0;
+  const double c_radius = p.get("cluster_radius");
+  Seconds mapped = e.lastInformativeGainTime();
+  int dropped_checks = 0;
   while (e.step()) {
+    // A round taken up (its map's time moved on) offers no goal within c_radius of a goal reached
+    // after its map was copied: the look-around there saw what such a goal would.
+    if (latency > 0.0 && e.lastInformativeGainTime() != mapped &&
+        std::isfinite(e.lastInformativeGainTime())) {
+      mapped = e.lastInformativeGainTime();
+      for (const auto& [c, t] : reached)
+        if (t > mapped + 1e-9) {
+          ++dropped_checks;
+          for (const auto& g : e.spatialGoalCells())
+            EXPECT_GT((e.grid().geometry().center(g) - e.grid().geometry().center(c)).norm(),
+                      c_radius - 1e-6)
+                << "a goal near one reached at " << t << " s, from the map of " << mapped << " s";
+        }
+    }
     if (e.result().spatial_goals_reached > count) {
       count = e.result().spatial_goals_reached;
       ASSERT_TRUE(goal.has_value());
@@ -260,6 +277,7 @@ void reachedGoalsStayDone(double latency) {
   }
   EXPECT_TRUE(e.result().finished) << e.result().reason;
   EXPECT_GT(count, 0);
+  if (latency > 2.0) EXPECT_GT(dropped_checks, 0);  // the case arises
 }
 
 TEST(Explorer, AReachedSpatialGoalIsNotPursuedAgainBeforeTheNextIdentification) {
@@ -592,7 +610,7 @@ class ForwardingRobot : public RobotInterface {
     sim_.advance();
     // A real follower's tolerance: it drops the rest of the path near the last point.
     if (stop_within > 0.0 && sim_.remainingPathPoints() > 0 &&
-        (sim_.pose().position - last_point_ - offset_).norm() < stop_within)
+        (sim_.pose().position + offset_ - last_point_).norm() < stop_within)
       sim_.command({}, sim_.gait());
     // A relocalisation: from the first walking period after jump_after, the localisation (and
     // with it every frame, path and contact) is offset by jump_by.

@@ -72,6 +72,7 @@ class ExploreCommand : public Command {
            {"dropped_sites", r.dropped_sites},
            {"unsampleable_sites", r.unsampleable_sites},
            {"bumps", r.bumps},
+           {"relocalisations", r.relocalisations},
            {"drop_reasons", r.drop_reasons}};
     json learned = json::object();
     for (std::size_t g = 0; g < gaits.size(); ++g) {

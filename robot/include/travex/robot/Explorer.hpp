@@ -212,7 +212,8 @@ class Explorer {
   /// Spatial goals Γ_P and cost goals Γ_C^g of the last updates.
   [[nodiscard]] const std::vector<CellIndex>& spatialGoalCells() const { return spatial_goals_; }
   /// The spatial information gain (Eq. 11) of the last update in which some cell still gained
-  /// anything, and its simulated time; empty and NaN before the first. At the end of a finished
+  /// anything, and the time of the map it was computed on (a background round's start); empty
+  /// and NaN before the first. At the end of a finished
   /// run the last update's gain is zero everywhere, so the figures show this one.
   [[nodiscard]] const Layer& lastInformativeGain() const { return last_informative_gain_; }
   [[nodiscard]] Seconds lastInformativeGainTime() const { return last_informative_gain_time_; }
@@ -272,8 +273,8 @@ class Explorer {
                                                      const Layer& candidates,
                                                      const std::array<double, 4>& bounds,
                                                      const std::vector<Reached>& reached);
-  /// Takes up an identification's goals and candidates.
-  void adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates);
+  /// Takes up an identification's goals and candidates, made on the map of `mapped_at` [s].
+  void adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates, Seconds mapped_at);
   /// Starts a background round, or takes up the pending one once its time has come.
   void runSpatialRound(Seconds t);
   /// The grid's descriptors, brought up to date (the 9-bin colour-histogram descriptors
