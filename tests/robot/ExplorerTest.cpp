@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -232,6 +233,18 @@ std::shared_ptr<const World> wallWithAGap(SensorType sensor) {
   }));
 }
 
+/// A spatial-only explorer of `w` with `round_latency` = `latency`, stepped until it first
+/// holds spatial goals (or its run ended).
+std::unique_ptr<Explorer> untilFirstSpatialGoals(const std::shared_ptr<const World>& w,
+                                                 Parameters p, double latency) {
+  p.set("round_latency", latency);
+  auto e = std::make_unique<Explorer>(
+      w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
+  while (e->step() && e->spatialGoalCells().empty()) {
+  }
+  return e;
+}
+
 /// A reached spatial goal is no goal, and is not reached again, before the next identification.
 void reachedGoalsStayDone(double latency) {
   SCOPED_TRACE("round_latency " + formatNumber(latency));
@@ -292,11 +305,7 @@ TEST(Explorer, ABackgroundSpatialRoundArrivesItsLatencyLaterAndGivesOneRunPerSee
   p.set("spatial_goal_min_new_cells", 0);
   // When the first spatial goals appear: the runs are the same until the first identification.
   const auto firstGoals = [&](double latency) {
-    p.set("round_latency", latency);
-    Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
-    while (e.step() && e.spatialGoalCells().empty()) {
-    }
-    return e.now();
+    return untilFirstSpatialGoals(w, p, latency)->now();
   };
   const Seconds inline_round = firstGoals(0.0);
   EXPECT_NEAR(firstGoals(2.0), inline_round + 2.0, 1e-6);
@@ -337,11 +346,8 @@ TEST(Explorer, ABackgroundSpatialRoundSeesTheMapOfTheStepThatStartsIt) {
     Parameters p = test::worldParameters(*w);
     p.set("spatial_goal_min_new_cells", 0);
     const auto firstRound = [&](double latency) {
-      p.set("round_latency", latency);
-      Explorer e(w, p, ExplorerOptions::fromParameters(p, ExplorationMethod::SpatialOnly), 1);
-      while (e.step() && e.spatialGoalCells().empty()) {
-      }
-      return std::make_pair(Layer(e.spatialGoals().informationGain()), e.spatialGoalCells());
+      const auto e = untilFirstSpatialGoals(w, p, latency);
+      return std::make_pair(Layer(e->spatialGoals().informationGain()), e->spatialGoalCells());
     };
     const auto [gain, goals] = firstRound(0.0);
     const auto [later_gain, later_goals] = firstRound(1.0);
