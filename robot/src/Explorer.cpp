@@ -459,6 +459,10 @@ std::vector<CellIndex> Explorer::identifySpatialGoals(mapping::SpatialGoals& spa
 
 void Explorer::adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates,
                                  Seconds mapped_at) {
+  if (goals.size() != spatial_goals_.size() ||
+      !std::equal(goals.begin(), goals.end(), spatial_goals_.begin(),
+                  [](const CellIndex& a, const CellIndex& b) { return (a == b).all(); }))
+    goals_changed_ = true;
   spatial_goals_ = std::move(goals);
   const Layer& gain = spatial_.informationGain();
   if (anyGain(gain)) {
@@ -903,23 +907,10 @@ bool Explorer::step() {
   if (looking_around_ && !robot_.turningInPlace()) looking_around_ = false;
   if (sampling_ && !controller_.samplingActive()) sampling_ = false;
 
-  if (options_.round_latency > 0.0) {
-    const auto before = spatial_goals_;
-    const bool adopting = spatial_round_ != nullptr;
+  if (options_.round_latency > 0.0)
     runSpatialRound(t);
-    if (adopting && !spatial_round_ &&
-        (before.size() != spatial_goals_.size() ||
-         !std::equal(before.begin(), before.end(), spatial_goals_.begin(),
-                     [](const CellIndex& a, const CellIndex& b) { return (a == b).all(); })))
-      goals_changed_ = true;
-  } else if (!looking_around_ && spatial_tick_.due(t)) {
-    const auto before = spatial_goals_;
+  else if (!looking_around_ && spatial_tick_.due(t))
     updateSpatialGoals();
-    if (before.size() != spatial_goals_.size() ||
-        !std::equal(before.begin(), before.end(), spatial_goals_.begin(),
-                    [](const CellIndex& a, const CellIndex& b) { return (a == b).all(); }))
-      goals_changed_ = true;
-  }
   // Cost learning runs at its rate during the look-around at a reached spatial goal too (Table 4:
   // only "when not already running"); spatial identification waits for the turn's full view, and
   // planning for the turn. Not during the first look-around: learning needs the first

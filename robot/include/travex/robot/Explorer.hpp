@@ -273,7 +273,8 @@ class Explorer {
                                                      const Layer& candidates,
                                                      const std::array<double, 4>& bounds,
                                                      const std::vector<Reached>& reached);
-  /// Takes up an identification's goals and candidates, made on the map of `mapped_at` [s].
+  /// Takes up an identification's goals and candidates, made on the map of `mapped_at` [s];
+  /// goals other than the held ones are a goal-set change.
   void adoptSpatialGoals(std::vector<CellIndex> goals, Layer candidates, Seconds mapped_at);
   /// Starts a background round, or takes up the pending one once its time has come.
   void runSpatialRound(Seconds t);
