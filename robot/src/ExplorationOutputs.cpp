@@ -33,79 +33,79 @@ NavigationModel navigationModel(Explorer& explorer) {
   return m;
 }
 
-void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
-  namespace fig = figures;
+namespace {
+
+namespace fig = figures;
+
+/// Whether `l` is a layer of the grid `g` (a layer of a run that ended before its first update is
+/// empty).
+bool fits(const Layer& l, const GridGeometry& g) {
+  return l.rows() == g.width && l.cols() == g.height;
+}
+
+/// The title suffix of a gain panel that shows an earlier update than the last.
+std::string at(Seconds t, const std::string& what) {
+  return " at t = " + formatNumber(t, 4) + " s, the last " + what + " with any gain";
+}
+
+/// map/: the final map laid out as `travex map` writes it (octree, grid/, renderings).
+void writeMapFolder(const Explorer& explorer, const Layer& spatial_gain, const fs::path& map_dir,
+                    int s) {
   const auto& grid = explorer.grid();
   const GridGeometry& g = grid.geometry();
-  const int s = fig::defaultScale(g);
-  auto& models = explorer.models();
-  const double c_max = explorer.parameters().get("cost_max");
-  // The spatial information gain of the last identification (Eq. 11); a run that ended before
-  // the first one (0.33 Hz, Table 4) has none, which the map and the figure show as unknown.
-  const auto fits = [&](const Layer& l) { return l.rows() == g.width && l.cols() == g.height; };
-  // The title suffix of a gain panel that shows an earlier update than the last.
-  const auto at = [](Seconds t, const std::string& what) {
-    return " at t = " + formatNumber(t, 4) + " s, the last " + what + " with any gain";
-  };
-  const Layer& last_gain = explorer.spatialGoals().informationGain();
-  const Layer spatial_gain =
-      fits(last_gain) ? last_gain : g.makeLayer(std::numeric_limits<float>::quiet_NaN());
-
-  // model/: what `travex tour --model` loads, and the full cost models.
-  const NavigationModel nav = navigationModel(explorer);
-  nav.save(out / "model");
-  models.save(out / "model" / "cost_model");
-
-  // map/: the final map laid out as `travex map` writes it (octree, grid/, renderings).
-  const fs::path map_dir = out / "map";
   explorer.octree().write(map_dir / "octomap.ot");
   std::vector<std::pair<std::string, const Layer*>> extra{{"information_gain", &spatial_gain}};
   mapping::saveGrid(grid, map_dir / "grid", Eigen::Vector3d::Zero(), "map", extra);
   mapping::writeGridPngs(grid, map_dir, explorer.parameters().get("obstacle_roughness"), s);
-  {
-    // map/summary.json with the map keys of `travex map`'s summary but its wall time, time_s:
-    // that is summary.json's wall_time_s, and would make map/ differ between runs of a seed.
-    std::size_t known = 0, passable = 0;
-    float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
-    for (int i = 0; i < grid.elevation().size(); ++i) {
-      const float z = grid.elevation().data()[i];
-      if (!std::isfinite(z)) continue;
-      ++known;
-      zmin = std::min(zmin, z);
-      zmax = std::max(zmax, z);
-      if (grid.passability().data()[i] >= 0.5f) ++passable;
-    }
-    // The inputs are the simulated sensor's frames: `travex map`'s keys, counted the same way
-    // (a point outside the map's grid is rejected under "range", as --bounds rejects it).
-    const ExplorationResult& r = explorer.result();
-    const SensorSpec& sensor = explorer.site().sensor;
-    nlohmann::json j{{"inputs",
-                      {std::string(explorer.hasWorld() ? "simulated " : "robot's ") +
-                       (sensor.type == SensorType::Pinhole ? "pinhole camera" : "ring sensor") +
-                       (explorer.hasWorld() ? ", world " : ", site ") + explorer.site().name}},
-                     {"frames", r.frames},
-                     {"points_in", r.points_sensed},
-                     {"points_used", r.points_in_grid},
-                     {"points_rejected",
-                      {{"nan", 0},
-                       {"no_return", 0},
-                       {"range", r.points_sensed - r.points_in_grid},
-                       {"outlier", 0}}},
-                     {"resolution", g.resolution},
-                     {"local_origin", {0.0, 0.0, 0.0}},
-                     {"cells_known", known},
-                     {"area_known_m2", static_cast<double>(known) * g.resolution * g.resolution},
-                     {"elevation_min", known ? zmin : 0.f},
-                     {"elevation_max", known ? zmax : 0.f},
-                     {"passable_fraction", known ? static_cast<double>(passable) / known : 0.0},
-                     {"octree_nodes", explorer.octree().nodeCount()},
-                     {"parameters", explorer.parameters().toJson()}};
-    writeTextAtomically(map_dir / "summary.json", j.dump(2) + "\n");
+  // map/summary.json with the map keys of `travex map`'s summary but its wall time, time_s:
+  // that is summary.json's wall_time_s, and would make map/ differ between runs of a seed.
+  std::size_t known = 0, passable = 0;
+  float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
+  for (int i = 0; i < grid.elevation().size(); ++i) {
+    const float z = grid.elevation().data()[i];
+    if (!std::isfinite(z)) continue;
+    ++known;
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
+    if (grid.passability().data()[i] >= 0.5f) ++passable;
   }
+  // The inputs are the simulated sensor's frames: `travex map`'s keys, counted the same way
+  // (a point outside the map's grid is rejected under "range", as --bounds rejects it).
+  const ExplorationResult& r = explorer.result();
+  const SensorSpec& sensor = explorer.site().sensor;
+  nlohmann::json j{{"inputs",
+                    {std::string(explorer.hasWorld() ? "simulated " : "robot's ") +
+                     (sensor.type == SensorType::Pinhole ? "pinhole camera" : "ring sensor") +
+                     (explorer.hasWorld() ? ", world " : ", site ") + explorer.site().name}},
+                   {"frames", r.frames},
+                   {"points_in", r.points_sensed},
+                   {"points_used", r.points_in_grid},
+                   {"points_rejected",
+                    {{"nan", 0},
+                     {"no_return", 0},
+                     {"range", r.points_sensed - r.points_in_grid},
+                     {"outlier", 0}}},
+                   {"resolution", g.resolution},
+                   {"local_origin", {0.0, 0.0, 0.0}},
+                   {"cells_known", known},
+                   {"area_known_m2", static_cast<double>(known) * g.resolution * g.resolution},
+                   {"elevation_min", known ? zmin : 0.f},
+                   {"elevation_max", known ? zmax : 0.f},
+                   {"passable_fraction", known ? static_cast<double>(passable) / known : 0.0},
+                   {"octree_nodes", explorer.octree().nodeCount()},
+                   {"parameters", explorer.parameters().toJson()}};
+  writeTextAtomically(map_dir / "summary.json", j.dump(2) + "\n");
+}
+
+/// figures/: the paper's Figure 5/7 panels, each titled and with its colour scale or legend.
+void writeFigures(const Explorer& explorer, const NavigationModel& nav, const Layer& spatial_gain,
+                  const fs::path& f, int s) {
+  const auto& grid = explorer.grid();
+  const GridGeometry& g = grid.geometry();
+  const auto& models = explorer.models();
+  const double c_max = explorer.parameters().get("cost_max");
   const cv::Mat color = fig::rgb(grid.colorR(), grid.colorG(), grid.colorB());
 
-  // figures/: the paper's Figure 5/7 panels, each titled and with its colour scale or legend.
-  const fs::path f = out / "figures";
   const std::vector<std::string>& gait_names = models.gaitNames();
   const float cmax = static_cast<float>(c_max);
   const fig::ColorBar cost_bar{1.f, cmax, mapping::Colormap::Viridis, ""};
@@ -149,7 +149,7 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
     // every gain is zero, which shows nothing. The map's information_gain layer keeps the final
     // update.
     const Layer& informative = explorer.lastInformativeGain();
-    const bool has_informative = fits(informative);
+    const bool has_informative = fits(informative, g);
     const Layer& gain = has_informative ? informative : spatial_gain;
     const std::string title = "Spatial information gain I_model (Eq. 11)" +
                               (has_informative ? at(explorer.lastInformativeGainTime(), "update")
@@ -186,7 +186,7 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
                                  {fig::unknownSwatch("not described")}}));
     // As information_gain.png: the last learning round after which some class still gained.
     const Layer& kept = explorer.lastInformativeCostGain(static_cast<GaitId>(gi));
-    const bool has_kept = fits(kept);
+    const bool has_kept = fits(kept, g);
     const Layer gain = has_kept ? kept : m.informationGainLayer();
     const std::string title =
         "Cost information gain per class, " + n + " gait (Eq. 23)" +
@@ -210,8 +210,11 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
                                  {},
                                  sw}));
   }
+}
 
-  // path.csv: the trajectory every 0.5 s, at the times the poses were taken.
+/// path.csv: the trajectory every 0.5 s, at the times the poses were taken.
+void writePathCsv(const Explorer& explorer, const fs::path& file) {
+  const auto& models = explorer.models();
   std::ostringstream csv;
   csv << "t_s,x_m,y_m,gait\n";
   const auto& tr = explorer.trajectory();
@@ -219,10 +222,14 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
   for (std::size_t i = 0; i < tr.size(); ++i)
     csv << times[i] << "," << tr[i].first.x() << "," << tr[i].first.y() << ","
         << models.gaitNames()[static_cast<std::size_t>(tr[i].second)] << "\n";
-  writeTextAtomically(out / "path.csv", csv.str());
+  writeTextAtomically(file, csv.str());
+}
 
-  // evaluation/: the final map against the world it explored (cli.md `travex evaluate`), with
-  // the learned model's per-gait costs against the true ones.
+/// evaluation/: the final map against the world it explored (cli.md `travex evaluate`), with
+/// the learned model's per-gait costs against the true ones.
+void writeEvaluationFolder(const Explorer& explorer, const NavigationModel& nav,
+                           const fs::path& dir, int s) {
+  const auto& grid = explorer.grid();
   // A map with no known cell, or none inside the world (a run whose localisation noise threw every
   // point off the world), has nothing to compare: the exploration itself succeeded, so its
   // evaluation says why it was skipped instead of failing the run after the other outputs.
@@ -239,13 +246,37 @@ void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
     }
   }
   if (ev) {
-    writeEvaluation(*ev, out / "evaluation", head, s, &explorer.parameters());
+    writeEvaluation(*ev, dir, head, s, &explorer.parameters());
   } else {
     json j = head;
     j["skipped"] = skipped;
     j["parameters"] = explorer.parameters().toJson();
-    writeTextAtomically(out / "evaluation" / "summary.json", j.dump(2) + "\n");
+    writeTextAtomically(dir / "summary.json", j.dump(2) + "\n");
   }
+}
+
+}  // namespace
+
+void writeExplorationOutputs(Explorer& explorer, const fs::path& out) {
+  // The one step that changes the explorer: each model's planning cost is brought up to date
+  // (Algorithm 10, cached); everything after reads the explorer only.
+  const NavigationModel nav = navigationModel(explorer);
+  const Explorer& e = explorer;
+  const GridGeometry& g = e.grid().geometry();
+  const int s = fig::defaultScale(g);
+  // The spatial information gain of the last identification (Eq. 11); a run that ended before
+  // the first one (0.33 Hz, Table 4) has none, which the map and the figure show as unknown.
+  const Layer& last_gain = e.spatialGoals().informationGain();
+  const Layer spatial_gain =
+      fits(last_gain, g) ? last_gain : g.makeLayer(std::numeric_limits<float>::quiet_NaN());
+
+  // model/: what `travex tour --model` loads, and the full cost models.
+  nav.save(out / "model");
+  e.models().save(out / "model" / "cost_model");
+  writeMapFolder(e, spatial_gain, out / "map", s);
+  writeFigures(e, nav, spatial_gain, out / "figures", s);
+  writePathCsv(e, out / "path.csv");
+  writeEvaluationFolder(e, nav, out / "evaluation", s);
 }
 
 }  // namespace travex::robot

@@ -10,9 +10,12 @@
 namespace travex::robot {
 
 /// The navigation model of an exploration: the map's passability and each gait's planning costs.
+/// Takes the explorer non-const because it brings each gait model's cached planning cost
+/// (Algorithm 10) up to date first; nothing else of the explorer changes.
 [[nodiscard]] NavigationModel navigationModel(Explorer& explorer);
 
-/// Writes map/, model/, figures/ and path.csv under `out`, each file atomically.
+/// Writes model/, map/, figures/, path.csv and evaluation/ under `out`, each file atomically.
+/// Non-const only through navigationModel(); it may be called during a run as well as after one.
 /// @throws InvalidInput when a file cannot be written.
 void writeExplorationOutputs(Explorer& explorer, const std::filesystem::path& out);
 
