@@ -23,6 +23,14 @@ struct ColorSum {
   float r = 0, g = 0, b = 0;
   std::uint64_t frame = 0;  ///< the last insertCloud that touched the voxel
 };
+/// The voxel OctoMap's insertPointCloud puts p in: it casts rays to float points (point3d), and
+/// a coordinate on a voxel face (a 1 cm LAS lattice at 5 cm voxels) rounds to one side in float
+/// and to the other in double, so colours keyed by the double coordinates landed on a neighbour
+/// of the occupied voxel. Every lookup therefore goes through the same float point.
+octomap::point3d toPoint3d(const Position3& p) {
+  return octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                          static_cast<float>(p.z()));
+}
 std::uint8_t meanChannel(float sum, std::uint32_t n) {
   return static_cast<std::uint8_t>(
       std::lround(std::clamp(sum / static_cast<float>(n), 0.0f, 255.0f)));
@@ -65,17 +73,12 @@ void ColorOctree::insertCloud(const perception::ColoredCloud& cloud_map, double 
   octomap::Pointcloud scan;
   scan.reserve(n);
   for (const auto& p : cloud_map.points)
-    if (p.allFinite())
-      scan.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                     static_cast<float>(p.z()));
+    if (p.allFinite()) scan.push_back(toPoint3d(p));
   if (scan.size() == 0) return;
-  const auto& o = cloud_map.sensor_origin;
-  const octomap::point3d origin(static_cast<float>(o.x()), static_cast<float>(o.y()),
-                                static_cast<float>(o.z()));
+  const octomap::point3d origin = toPoint3d(cloud_map.sensor_origin);
   tree.insertPointCloud(scan, origin, max_range > 0.0 ? max_range : -1.0, /*lazy_eval=*/false,
                         discretize);
   if (!cloud_map.hasColor() || cloud_map.colors.size() != n) return;
-  const double max_range2 = max_range > 0.0 ? max_range * max_range : -1.0;
   // Sum the frame's colours per voxel first, then set each touched voxel's mean once: a frame
   // puts many points in one voxel, and the tree search per point cost more than the sums.
   const std::uint64_t frame = ++impl_->frames;
@@ -83,9 +86,12 @@ void ColorOctree::insertCloud(const perception::ColoredCloud& cloud_map, double 
   for (std::size_t k = 0; k < n; ++k) {
     const auto& p = cloud_map.points[k];
     if (!p.allFinite()) continue;
-    if (max_range2 > 0.0 && (p - o).squaredNorm() > max_range2) continue;  // ray was cut
     octomap::OcTreeKey key;
-    if (!tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) continue;
+    if (!tree.coordToKeyChecked(toPoint3d(p), key)) continue;
+    // The ray was cut, as OctoMap decides it: from the float end point, or from the end voxel's
+    // centre when the cloud was discretized (computeDiscreteUpdate).
+    const octomap::point3d end = discretize ? tree.keyToCoord(key) : toPoint3d(p);
+    if (max_range > 0.0 && (end - origin).norm() > max_range) continue;
     auto& sum = impl_->colors[key];  // unordered_map: element addresses survive rehashing
     const Rgb8& c = cloud_map.colors[k];
     ++sum.count;
@@ -170,7 +176,7 @@ std::size_t ColorOctree::coloredVoxelCount() const {
 
 std::optional<double> ColorOctree::occupancy(const Position3& p_map) const {
   octomap::OcTreeKey key;
-  if (!impl_->tree->coordToKeyChecked(p_map.x(), p_map.y(), p_map.z(), key)) return std::nullopt;
+  if (!impl_->tree->coordToKeyChecked(toPoint3d(p_map), key)) return std::nullopt;
   const auto* node = impl_->tree->search(key);
   if (!node) return std::nullopt;
   return node->getOccupancy();
@@ -178,7 +184,7 @@ std::optional<double> ColorOctree::occupancy(const Position3& p_map) const {
 
 std::optional<Rgb8> ColorOctree::colorAt(const Position3& p_map) const {
   octomap::OcTreeKey key;
-  if (!impl_->tree->coordToKeyChecked(p_map.x(), p_map.y(), p_map.z(), key)) return std::nullopt;
+  if (!impl_->tree->coordToKeyChecked(toPoint3d(p_map), key)) return std::nullopt;
   const auto it = impl_->colors.find(key);
   if (it != impl_->colors.end() && it->second.count > 0)
     return Rgb8{meanChannel(it->second.r, it->second.count),

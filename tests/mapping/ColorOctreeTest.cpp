@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <octomap/ColorOcTree.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -135,6 +136,48 @@ TEST(ColorOctree, WriteAndReadBack) {
   EXPECT_GT(*bt.occupancy({0.125, 0.125, 0.01}), 0.5);
   EXPECT_FALSE(bt.colorAt({0.825, 0.125, 0.01}).has_value());  // .bt holds occupancy only
   fs::remove_all(dir);
+}
+
+TEST(ColorOctree, EveryOccupiedVoxelOfTheFileHasItsColour) {
+  // OctoMap casts rays to float points; the colours were keyed by the double coordinates. Points
+  // on a 1 cm lattice (LAS data) lie on 5 cm voxel faces, where the two roundings part ways: a
+  // quarter of warsaw_small.las's occupied voxels came out of octomap.ot uncoloured (and free
+  // voxels beside them coloured). Read back with OctoMap itself, every occupied leaf must carry
+  // the colour of its points and no free leaf any.
+  for (const bool discretize : {false, true}) {
+    ColoredCloud c;
+    c.sensor_origin = {0.003, 0.007, 1.0};
+    for (int i = -60; i < 60; ++i)
+      for (int j = -60; j < 60; ++j) {
+        c.points.emplace_back(0.01 * i, 0.01 * j, 0.01 * ((i + j) % 7));
+        c.colors.push_back(Rgb8{10, 200, 30});
+      }
+    ColorOctree tree(0.05);
+    tree.insertCloud(c, -1.0, discretize);
+    const auto dir = tempDir("faces");
+    tree.write(dir / "faces.ot");
+    std::unique_ptr<octomap::AbstractOcTree> any(
+        octomap::AbstractOcTree::read((dir / "faces.ot").string()));
+    auto* read = dynamic_cast<octomap::ColorOcTree*>(any.get());
+    ASSERT_NE(read, nullptr);
+    std::size_t occupied = 0, uncoloured = 0, coloured_free = 0;
+    for (auto it = read->begin_leafs(), end = read->end_leafs(); it != end; ++it) {
+      const bool occ = read->isNodeOccupied(*it);
+      occupied += occ;
+      if (occ && !(it->getColor() == octomap::ColorOcTreeNode::Color(10, 200, 30))) ++uncoloured;
+      if (!occ && it->isColorSet()) ++coloured_free;
+    }
+    EXPECT_GT(occupied, 500u) << "discretize " << discretize;
+    EXPECT_EQ(uncoloured, 0u) << "discretize " << discretize;
+    EXPECT_EQ(coloured_free, 0u) << "discretize " << discretize;
+    // The in-memory lookups use the same voxels as the rays.
+    for (int i = -60; i < 60; i += 7) {
+      const Eigen::Vector3d p(0.01 * i, 0.01 * i, 0.01 * ((2 * i) % 7));
+      ASSERT_TRUE(tree.colorAt(p).has_value()) << p.transpose();
+      EXPECT_GT(*tree.occupancy(p), 0.5) << p.transpose();
+    }
+    fs::remove_all(dir);
+  }
 }
 
 TEST(ColorOctree, ReadsTheFreiburgColorOcTreeBinary) {
