@@ -157,6 +157,18 @@ default: 0
   EXPECT_NE(e.find("rules.yaml: a key is a list or map, not a name"), std::string::npos) << e;
 }
 
+TEST(TerrainRules, ARepeatedKeyIsAnError) {
+  // yaml-cpp returns the first of two equal keys: a second `default:` was silently ignored.
+  std::string e = errorOf(std::string(kHead) + kTerrains + "default: 1\n");
+  EXPECT_NE(e.find("rules.yaml: key 'default' appears twice"), std::string::npos) << e;
+  e = errorOf(std::string(kHead) + R"(terrains:
+  - {id: 0, name: pavement, speed: {fast: 1.0, tall: 1.0, fast: 0.5}}
+default: 0
+)");
+  EXPECT_NE(e.find("key 'terrains[0].speed.fast' appears twice"), std::string::npos) << e;
+  EXPECT_EQ(errorOf(std::string(kHead) + kTerrains), "");
+}
+
 TEST(TerrainRules, MissingOrMalformedFilesAreInvalidInput) {
   const fs::path dir = fs::temp_directory_path() / ("travex-rules-" + std::to_string(::getpid()));
   fs::create_directories(dir);

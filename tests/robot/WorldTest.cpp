@@ -500,6 +500,38 @@ TEST(World, ErrorUnknownKeyButExtraIsAllowed) {
   expectInvalid(t.dir(), {"a key under 'tours' is a list or map, not a name"});
 }
 
+TEST(World, ErrorRepeatedKey) {
+  // yaml-cpp keeps both entries of a repeated key and world["resolution"] returns the first, so
+  // a second `resolution: 0.1` added below the first was silently ignored. YAML keys are unique.
+  {
+    BrokenTiny t;
+    std::ofstream(t.dir() / "world.yaml", std::ios::app) << "resolution: 0.1\n";
+    expectInvalid(t.dir(), {"world.yaml", "key 'resolution' appears twice"});
+  }
+  {
+    BrokenTiny t;
+    t.saveYaml();
+    std::string text;
+    {
+      std::ifstream in(t.dir() / "world.yaml");
+      text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const std::string key = "footprint_radius: 0.25";
+    const std::size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << text;
+    text.insert(at + key.size(), "\n  footprint_radius: 0.3");
+    std::ofstream(t.dir() / "world.yaml") << text;
+    expectInvalid(t.dir(), {"world.yaml", "key 'robot.footprint_radius' appears twice"});
+  }
+  {
+    BrokenTiny t;
+    t.saveYaml();
+    std::ofstream(t.dir() / "world.yaml", std::ios::app)
+        << "parameters: {obstacle_roughness: 0.2, obstacle_roughness: 0.3}\n";
+    expectInvalid(t.dir(), {"world.yaml", "key 'parameters.obstacle_roughness' appears twice"});
+  }
+}
+
 TEST(World, ErrorTruncatedOrCorruptPng) {
   // libpng would print "libpng error: ..." on stderr beside our line: the chunk walk names the
   // fault before OpenCV decodes the file.
