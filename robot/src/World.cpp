@@ -1,5 +1,6 @@
 #include "travex/robot/World.hpp"
 
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -205,10 +206,68 @@ std::vector<unsigned char> readCheckedPng(const fs::path& file) {
   }
 }
 
-cv::Mat readImage(const fs::path& file) {
+/// Collects what is written to the process's stderr (fd 2) while alive. libpng reports a data
+/// stream shorter than the header's size ("libpng error: Not enough image data") on stderr itself
+/// before OpenCV returns an empty image, which put two lines out for one bad file; the text goes
+/// into the one InvalidInput line instead.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    std::fflush(stderr);
+    file_ = std::tmpfile();
+    saved_ = file_ ? ::dup(2) : -1;
+    if (saved_ >= 0) ::dup2(::fileno(file_), 2);
+  }
+  ~StderrCapture() { restore(); }
+  StderrCapture(const StderrCapture&) = delete;
+  StderrCapture& operator=(const StderrCapture&) = delete;
+  /// Restores fd 2 and returns the captured text, its lines joined by "; ".
+  std::string finish() {
+    restore();
+    std::string text;
+    if (file_) {
+      std::rewind(file_);
+      for (int c; (c = std::fgetc(file_)) != EOF && text.size() < 500;)
+        text += c == '\n' ? ';' : static_cast<char>(c);
+      std::fclose(file_);
+      file_ = nullptr;
+    }
+    while (!text.empty() && (text.back() == ';' || text.back() == ' ')) text.pop_back();
+    return text;
+  }
+
+ private:
+  void restore() {
+    if (saved_ < 0) return;
+    std::fflush(stderr);
+    ::dup2(saved_, 2);
+    ::close(saved_);
+    saved_ = -1;
+  }
+  std::FILE* file_ = nullptr;
+  int saved_ = -1;
+};
+
+cv::Mat readImage(const fs::path& file, const PngHeader& h) {
   const std::vector<unsigned char> bytes = readCheckedPng(file);
-  cv::Mat m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw InvalidInput(file.string() + ": cannot decode image");
+  const std::string size = std::to_string(h.width) + " x " + std::to_string(h.height);
+  cv::Mat m;
+  std::string said;
+  {
+    StderrCapture capture;
+    try {
+      m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+      // Beyond CV_IO_MAX_IMAGE_PIXELS (2^30 by default) OpenCV throws instead of decoding.
+      capture.finish();
+      throw InvalidInput(file.string() + ": cannot decode image of " + size + " pixels (" + e.err +
+                         ")");
+    }
+    said = capture.finish();
+  }
+  if (m.empty())
+    throw InvalidInput(file.string() + ": cannot decode image of " + size + " pixels" +
+                       (said.empty() ? std::string() : " (" + said + ")"));
   return m;
 }
 
@@ -565,9 +624,9 @@ World World::load(const fs::path& dir, std::optional<double> obstacle_roughness)
                        w.spec_.elevation_image + " " + std::to_string(he.width) + "x" +
                        std::to_string(he.height) + ", " + w.spec_.terrain_image + " " +
                        std::to_string(ht.width) + "x" + std::to_string(ht.height));
-  const cv::Mat color = readImage(color_file);
-  const cv::Mat elev = readImage(elev_file);
-  const cv::Mat terr = readImage(terr_file);
+  const cv::Mat color = readImage(color_file, hc);
+  const cv::Mat elev = readImage(elev_file, he);
+  const cv::Mat terr = readImage(terr_file, ht);
   if (elev.type() != CV_16UC1)
     throw InvalidInput(elev_file.string() + ": did not decode as 16-bit single-channel");
   if (terr.type() != CV_8UC1)

@@ -128,6 +128,24 @@ void writePalettedPng(const fs::path& file, const cv::Mat& gray) {
       .write(reinterpret_cast<const char*>(out.data()), static_cast<std::streamsize>(out.size()));
 }
 
+/// A PNG whose header says W x H but whose (valid, CRC-correct) data holds 100 zero bytes.
+void writeShortPng(const fs::path& file, std::uint32_t w, std::uint32_t h, std::uint8_t depth,
+                   std::uint8_t color_type) {
+  std::vector<std::uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  std::vector<std::uint8_t> ihdr;
+  put32(ihdr, w);
+  put32(ihdr, h);
+  ihdr.insert(ihdr.end(), {depth, color_type, 0, 0, 0});
+  chunk(out, "IHDR", ihdr);
+  std::vector<std::uint8_t> z = {0x78, 0x01, 1, 100, 0, 155, 255};  // one stored block
+  z.insert(z.end(), 100, 0);
+  put32(z, (100u * 65536u) | 1u);  // Adler-32 of 100 zero bytes: a = 1, b = 100
+  chunk(out, "IDAT", z);
+  chunk(out, "IEND", {});
+  std::ofstream(file, std::ios::binary)
+      .write(reinterpret_cast<const char*>(out.data()), static_cast<std::streamsize>(out.size()));
+}
+
 bool reachable(const World& w, const Position2& from, const Position2& to) {
   const GridGeometry& g = w.geometry();
   std::vector<char> seen(static_cast<std::size_t>(g.size()), 0);
@@ -554,6 +572,23 @@ TEST(World, ErrorTruncatedOrCorruptPng) {
     b[idat + 10] = static_cast<char>(b[idat + 10] ^ 0x5A);  // a byte of the compressed data
     std::ofstream(t.dir() / "color.png", std::ios::binary) << b;
     expectInvalid(t.dir(), {"color.png", "corrupt PNG", "IDAT"});
+  }
+}
+
+TEST(World, ErrorImagesWhoseDataFallShortOfTheirHeader) {
+  // Whole chunks, valid CRCs, but less image data than the header's size: libpng printed
+  // "libpng error: Not enough image data" beside our line, and beyond OpenCV's pixel limit
+  // (2^30) imdecode threw cv::Exception, an internal error (exit 1).
+  for (const std::uint32_t side : {200u, 40000u}) {
+    BrokenTiny t;
+    writeShortPng(t.dir() / "color.png", side, side, 8, 2);
+    writeShortPng(t.dir() / "elevation.png", side, side, 16, 0);
+    writeShortPng(t.dir() / "terrain.png", side, side, 8, 0);
+    testing::internal::CaptureStderr();
+    expectInvalid(t.dir(), {"color.png", "cannot decode",
+                            std::to_string(side) + " x " + std::to_string(side)});
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(err, "") << "side " << side;
   }
 }
 
