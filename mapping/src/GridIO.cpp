@@ -13,6 +13,7 @@
 
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
+#include "travex/core/Yaml.hpp"
 
 namespace travex::mapping {
 
@@ -226,6 +227,8 @@ LoadedGrid loadGrid(const fs::path& grid_dir) {
   try {
     const YAML::Node y = YAML::LoadFile(yname);
     if (!y.IsMap()) throw InvalidInput(yname + ": not a YAML map");
+    if (const auto k = firstRepeatedKey(y))
+      throw InvalidInput(yname + ": " + repeatedKeyMessage(*k));
     for (const char* key : {"resolution", "origin", "size", "layers"})
       if (!y[key]) throw InvalidInput(yname + ": missing key '" + key + "'");
     out.geometry.resolution = y["resolution"].as<double>();

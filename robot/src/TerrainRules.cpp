@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "travex/core/Error.hpp"
+#include "travex/core/Yaml.hpp"
 #include "travex/mapping/ColorQuantizer.hpp"
 
 namespace travex::robot {
@@ -34,24 +35,6 @@ struct Ctx {
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
         fail("unknown key '" + (where.empty() ? k : where + "." + k) + "' (allowed: " + list + ")");
       }
-    }
-  }
-  /// YAML requires unique keys, but yaml-cpp keeps both entries of a repeated one and
-  /// `map[key]` returns the first: a second `default:` was silently ignored. Checked over the
-  /// whole document; keys that are lists or maps are left to keyName's error.
-  void uniqueKeys(const YAML::Node& n, const std::string& where) const {
-    if (n.IsMap()) {
-      std::set<std::string> seen;
-      for (const auto& kv : n) {
-        if (!kv.first.IsScalar()) continue;
-        const std::string k = where.empty() ? kv.first.Scalar() : where + "." + kv.first.Scalar();
-        if (!seen.insert(kv.first.Scalar()).second)
-          fail("key '" + k + "' appears twice (YAML keys must be unique)");
-        uniqueKeys(kv.second, k);
-      }
-    } else if (n.IsSequence()) {
-      for (std::size_t i = 0; i < n.size(); ++i)
-        uniqueKeys(n[i], where + "[" + std::to_string(i) + "]");
     }
   }
   YAML::Node require(const YAML::Node& map, const std::string& where,
@@ -208,7 +191,7 @@ TerrainRules TerrainRules::load(const std::filesystem::path& file) {
 TerrainRules TerrainRules::parse(const YAML::Node& y, const std::string& source) {
   const Ctx ctx{source};
   if (!y.IsMap()) ctx.fail("the file must hold a YAML map (gaits, robot, terrains, default)");
-  ctx.uniqueKeys(y, "");
+  if (const auto k = firstRepeatedKey(y)) ctx.fail(repeatedKeyMessage(*k));
   ctx.keys(
       y, "",
       {"gaits", "robot", "terrains", "default", "name", "speed_noise", "profile", "parameters"});

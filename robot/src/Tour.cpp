@@ -11,6 +11,7 @@
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
+#include "travex/core/Yaml.hpp"
 #include "travex/learning/CostMeasurement.hpp"
 #include "travex/mapping/Render.hpp"
 #include "travex/planning/CostMap.hpp"
@@ -109,6 +110,8 @@ NavigationModel NavigationModel::load(const std::filesystem::path& dir) {
   } catch (const std::exception& e) {  // a stream failure (a device, an unreadable file)
     throw InvalidInput(file.string() + ": cannot be read: " + e.what());
   }
+  if (const auto k = firstRepeatedKey(y))
+    throw InvalidInput(file.string() + ": " + repeatedKeyMessage(*k));
   NavigationModel m;
   try {
     if (y["format"].as<std::string>() != "travex-navigation-model" ||

@@ -21,6 +21,7 @@
 #include "travex/core/AtomicFile.hpp"
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
+#include "travex/core/Yaml.hpp"
 #include "travex/mapping/Render.hpp"
 #include "travex/planning/Footprint.hpp"
 
@@ -57,26 +58,6 @@ void checkKeys(const YamlCtx& ctx, const YAML::Node& map, const std::string& whe
     if (!allowed.count(k))
       ctx.fail("unknown key '" + joinKey(where, k) +
                "' (world-format.md allows only its own keys; put anything else under extra:)");
-  }
-}
-
-/// YAML requires unique keys, but yaml-cpp keeps both entries of a repeated one and `map[key]`
-/// returns the first, so a second `resolution:` further down was silently ignored. Checked over
-/// the whole document (extra: and parameters: included); keys that are lists or maps are left
-/// to the checks that name them.
-void rejectRepeatedKeys(const YamlCtx& ctx, const YAML::Node& n, const std::string& where) {
-  if (n.IsMap()) {
-    std::set<std::string> seen;
-    for (const auto& kv : n) {
-      if (!kv.first.IsScalar()) continue;
-      const std::string k = joinKey(where, kv.first.Scalar());
-      if (!seen.insert(kv.first.Scalar()).second)
-        ctx.fail("key '" + k + "' appears twice (YAML keys must be unique)");
-      rejectRepeatedKeys(ctx, kv.second, k);
-    }
-  } else if (n.IsSequence()) {
-    for (std::size_t i = 0; i < n.size(); ++i)
-      rejectRepeatedKeys(ctx, n[i], where + "[" + std::to_string(i) + "]");
   }
 }
 
@@ -366,7 +347,7 @@ SensorSpec parseSensor(const YamlCtx& ctx, const YAML::Node& n) {
 
 WorldSpec parseSpec(const YamlCtx& ctx, const YAML::Node& y) {
   if (!y.IsMap()) ctx.fail("the file must hold a YAML map");
-  rejectRepeatedKeys(ctx, y, "");
+  if (const auto k = firstRepeatedKey(y)) ctx.fail(repeatedKeyMessage(*k));
   checkKeys(ctx, y, "",
             {"name", "resolution", "origin", "elevation_scale", "elevation_offset", "images",
              "gaits", "terrains", "speed_noise", "robot", "start", "bounds", "profile",

@@ -136,6 +136,9 @@ TEST(Parameters, ErrorsNameTheFileOrFlagTheyCameFrom) {
   // A key that is a list or a map is bad input, not an internal yaml-cpp conversion error.
   EXPECT_EQ(errorOf([&] { p.applyYaml(YAML::Load("{[a, b]: 1}"), "cfg.yaml"); }),
             "cfg.yaml: a parameter name must be a plain name, not a list or map");
+  // A repeated name: yaml-cpp returned the first value, so the second was silently ignored.
+  EXPECT_EQ(errorOf([&] { p.applyYaml(YAML::Load("{cost_loss: 12, cost_loss: 14}"), "cfg.yaml"); }),
+            "cfg.yaml: key 'cost_loss' appears twice (YAML keys must be unique)");
   // A folder given as --config is named as such (it ended as an internal error, exit 1).
   const std::string folder = std::filesystem::temp_directory_path().string();
   EXPECT_EQ(errorOf([&] { p.applyYamlFile(folder); }), folder + ": is a folder, not a config file");

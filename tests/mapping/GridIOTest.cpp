@@ -190,6 +190,14 @@ TEST(GridIO, MissingOrCorruptFoldersThrowInvalidInput) {
     std::ofstream(root / "nokey" / "grid.yaml") << y;
   }
   expectThrowNaming(root / "nokey", "resolution");
+  // A repeated key (yaml-cpp reads the first; the second was silently ignored).
+  fs::create_directories(root / "twice");
+  fs::copy_file(good / "grid.tif", root / "twice" / "grid.tif");
+  {
+    std::ifstream in(good / "grid.yaml");
+    std::ofstream(root / "twice" / "grid.yaml") << in.rdbuf() << "resolution: 0.5\n";
+  }
+  expectThrowNaming(root / "twice", "key 'resolution' appears twice");
   // Wrong extra layer size on save.
   Layer small = Layer::Zero(2, 2);
   EXPECT_THROW(

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 
@@ -173,6 +174,17 @@ TEST(Tour, ANavigationModelSavedIsLoadedBackWithItsWorldAndAMissingLayerIsNamed)
     ADD_FAILURE() << "no error";
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("cost_tall.tif: missing"), std::string::npos) << e.what();
+  }
+  // A repeated key in navigation.yaml: yaml-cpp reads the first, so the second was ignored.
+  m.save(dir);
+  std::ofstream(dir / "navigation.yaml", std::ios::app) << "world: other\n";
+  try {
+    (void)NavigationModel::load(dir);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("navigation.yaml: key 'world' appears twice"),
+              std::string::npos)
+        << e.what();
   }
   std::filesystem::remove_all(dir);
 }

@@ -17,6 +17,7 @@
 
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
+#include "travex/core/Yaml.hpp"
 
 namespace travex {
 
@@ -174,6 +175,8 @@ class Parameters {
   void applyYaml(const YAML::Node& node, const std::string& source) {
     if (!node || node.IsNull()) return;
     if (!node.IsMap()) throw InvalidConfig(source + ": parameters must be a YAML map");
+    if (const auto k = firstRepeatedKey(node))
+      throw InvalidConfig(source + ": " + repeatedKeyMessage(*k));
     for (const auto& kv : node) {
       if (!kv.first.IsScalar())
         throw InvalidConfig(source + ": a parameter name must be a plain name, not a list or map");
