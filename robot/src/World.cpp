@@ -694,6 +694,21 @@ void World::finish(const std::string& source, std::optional<double> obstacle_rou
     spec_.bounds =
         Bounds{geometry_.origin.x(), geometry_.origin.y(), geometry_.origin.x() + geometry_.sizeX(),
                geometry_.origin.y() + geometry_.sizeY()};
+  // A world whose bounds miss its images has nothing to explore or evaluate (world-format.md is
+  // silent; an exploration ended at once with "no spatial goal left" and evaluate reported a
+  // coverage of 0 with exit 0). Bounds that reach beyond the images are allowed: only the cells
+  // inside both count.
+  if (spec_.has_bounds) {
+    const double x0 = geometry_.origin.x(), y0 = geometry_.origin.y();
+    const double x1 = x0 + geometry_.sizeX(), y1 = y0 + geometry_.sizeY();
+    const Bounds& b = spec_.bounds;
+    if (!(b.xmax > x0 && b.xmin < x1 && b.ymax > y0 && b.ymin < y1))
+      ctx.fail("'bounds' [" + formatNumber(b.xmin, 12) + ", " + formatNumber(b.ymin, 12) + ", " +
+               formatNumber(b.xmax, 12) + ", " + formatNumber(b.ymax, 12) +
+               "] lie outside the images, which cover x " + formatNumber(x0, 12) + " to " +
+               formatNumber(x1, 12) + " and y " + formatNumber(y0, 12) + " to " +
+               formatNumber(y1, 12) + " m");
+  }
   if (!spec_.has_start) {
     // Default start: the valid robot position nearest the image centre (lowest index on ties).
     const Position2 centre =

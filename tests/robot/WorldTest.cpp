@@ -476,6 +476,22 @@ TEST(World, ErrorStartNotValid) {
   expectInvalid(t.dir(), {"world.yaml", "start", "outside the images"});
 }
 
+TEST(World, ErrorBoundsOutsideTheImages) {
+  // tiny's images cover x 0 to 2.5 and y 0 to 2 m.
+  BrokenTiny t;
+  t.yaml()["bounds"] = YAML::Load("[100, 100, 110, 110]");
+  t.saveYaml();
+  expectInvalid(t.dir(), {"world.yaml", "'bounds' [100, 100, 110, 110] lie outside the images",
+                          "x 0 to 2.5", "y 0 to 2 m"});
+  t.yaml()["bounds"] = YAML::Load("[2.5, 0, 4, 2]");  // touches the edge only
+  t.saveYaml();
+  expectInvalid(t.dir(), {"world.yaml", "lie outside the images"});
+  // Bounds reaching beyond the images are allowed: the cells inside both count.
+  t.yaml()["bounds"] = YAML::Load("[2, -1, 4, 1]");
+  t.saveYaml();
+  EXPECT_DOUBLE_EQ(World::load(t.dir()).bounds().xmax, 4.0);
+}
+
 TEST(World, ErrorTourPointNotValid) {
   BrokenTiny t;
   t.yaml()["tours"]["tour1"][1] = YAML::Load("[2.45, 1.0]");
