@@ -320,6 +320,20 @@ void expectRefused(const std::vector<std::string>& args, const std::string& need
   EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << "outputs left in " << out;
 }
 
+TEST(MapCommand, ARayOriginBeyondTheOctreeIsRefusedWithAnOriginToUse) {
+  // The viewpoint 5 km away lies beyond the octree's range at 5 cm cells, the points it saw
+  // (5 km ahead) near the map origin. The suggestion is 10 m above the data's centre in whole
+  // metres: (-0.1, -0.2) rounds to 0, which printed "-0".
+  TempDir tmp("travex-map-far");
+  const std::string far =
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\n"
+      "HEIGHT 1\nVIEWPOINT 5000 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n"
+      "-5000.3 -0.4 0\n-5000.1 -0.2 0.5\n-4999.9 0 1\n";
+  writeFile(tmp.path() / "far.pcd", far);
+  expectRefused({(tmp.path() / "far.pcd").string(), "--cell-size", "0.05"},
+                "e.g. --sensor-origin 0,0,11", tmp.path());
+}
+
 TEST(MapCommand, BadInputIsExitTwoWithOneLineAndNoOutput) {
   TempDir tmp("travex-map");
   const fs::path d = tmp.path();

@@ -378,16 +378,17 @@ class MapCommand : public Command {
     const double extent = std::max(b.min().cwiseAbs().maxCoeff(), b.max().cwiseAbs().maxCoeff());
     if (extent <= kOctreeHalfVoxels * res) return std::nullopt;
     const Eigen::AlignedBox3d data = inputs.unshiftedBounds();
-    const Eigen::Vector3d above(data.center().x(), data.center().y(), data.max().z() + 10.0);
-    if (assume)
-      return Position3(std::round(above.x()), std::round(above.y()), std::round(above.z()));
+    // Whole metres; "+ 0.0" turns a rounded -0.3 into 0, which the suggestion prints as "0".
+    const Eigen::Vector3d above(std::round(data.center().x()) + 0.0,
+                                std::round(data.center().y()) + 0.0,
+                                std::round(data.max().z() + 10.0) + 0.0);
+    if (assume) return Position3(above.x(), above.y(), above.z());
     std::ostringstream s;
     s.precision(12);
     s << "--sensor-origin: the inputs' ray-casting origins lie up to " << extent
       << " m from the map origin, beyond the octree's ±" << kOctreeHalfVoxels * res << " m at "
       << res << " m cells (the file records no usable sensor position?); give one, e.g. "
-      << "--sensor-origin " << std::round(above.x()) << "," << std::round(above.y()) << ","
-      << std::round(above.z());
+      << "--sensor-origin " << above.x() << "," << above.y() << "," << above.z();
     throw InvalidConfig(s.str());
   }
 
