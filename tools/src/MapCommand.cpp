@@ -283,8 +283,11 @@ class MapCommand : public Command {
         }
     if (geometry.size() > 0 && known * 20 < static_cast<std::size_t>(geometry.size()))
       std::cerr << "travex map: note: only " << known << " of " << geometry.size()
-                << " cells are known; the points are sparser than --cell-size " << formatNumber(res)
-                << " m (aerial data wants about its point spacing)\n";
+                << " cells are known: the points cover little of their bounding box or are "
+                   "sparser than --cell-size "
+                << formatNumber(res)
+                << " m (--bounds crops to the part that matters; cells about as wide as the "
+                   "points' spacing fill sparse data)\n";
     return 0;
   }
 
