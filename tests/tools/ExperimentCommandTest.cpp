@@ -501,6 +501,45 @@ TEST_F(ExperimentCommand, ASkippedOrFailedRunReportsNothingLeftFromAnEarlierExpe
   EXPECT_TRUE(sum["parameters"].contains("cost_loss"));
 }
 
+TEST_F(ExperimentCommand, ResumeRedoesTheToursOfARedoneExplorationAndKeepsNoOtherWorldsRuns) {
+  // One exploration (spatial-only, seed 1) and tour1 with four navigators: 5 runs.
+  const fs::path out = dir_ / "resume";
+  const auto experiment = [&](const fs::path& world, const std::string& max_time) {
+    return runTravex({"experiment", "--world", world.string(), "--runs", "1", "--methods",
+                      "spatial-only", "--tours", "tour1", "--max-time", max_time, "--resume",
+                      "--out", out.string()});
+  };
+  const RunResult first = experiment(kTiny, "20");
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_NE(first.out.find("5 runs, 0 of them finished earlier"), std::string::npos) << first.out;
+  // Another --max-time redoes the exploration, so its learned tours drive another model: they
+  // were kept (their own parameters take no --max-time), and the report showed the old model's
+  // times beside the new exploration. The model-free tours are the same runs and kept.
+  const fs::path learned = out / "runs" / "spatial-only-1" / "tour-tour1-learned" / "log.txt";
+  travex::test::writeFile(learned, "kept\n");
+  const RunResult shorter = experiment(kTiny, "5");
+  ASSERT_EQ(shorter.code, 0) << shorter.err;
+  EXPECT_NE(shorter.out.find("5 runs, 2 of them finished earlier and kept"), std::string::npos)
+      << shorter.out;
+  EXPECT_NE(slurp(learned), "kept\n");
+  // Another world with the same resolution, footprint, sensor and gaits gives the same
+  // parameters: all five runs of tiny were kept as the other world's.
+  const fs::path other = dir_ / "other";
+  fs::create_directories(other);
+  for (const auto& e : fs::directory_iterator(kTiny))
+    fs::copy(e.path(), other / e.path().filename());
+  std::string yaml = slurp(other / "world.yaml");
+  const auto at = yaml.find("name: tiny\n");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 11, "name: other\n");
+  travex::test::writeFile(other / "world.yaml", yaml);
+  const RunResult moved = experiment(other, "5");
+  ASSERT_EQ(moved.code, 0) << moved.err;
+  EXPECT_NE(moved.out.find("5 runs, 0 of them finished earlier"), std::string::npos) << moved.out;
+  std::ifstream in(out / "runs" / "baseline-1" / "tour-tour1" / "summary.json");
+  EXPECT_EQ(json::parse(in)["world"], "other");
+}
+
 TEST_F(ExperimentCommand, RepeatedMethodOrTourIsExitTwoBeforeAnyRun) {
   // A name given twice ran the same runs twice into the same folders and listed the row twice.
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{

@@ -68,7 +68,22 @@ struct Job {
   /// The effective parameters the run records in its summary.json; --resume keeps a finished
   /// run only when they match (a run made under other --set/--config/--profile is redone).
   json parameters;
+  /// What the run is (world, method or tour and navigator, seed): keys its summary.json must
+  /// hold with these values for --resume to keep it. Two worlds of the same resolution,
+  /// footprint, sensor and gaits give the same parameters, so the parameters alone kept another
+  /// world's runs as this world's.
+  json identity = json::object();
 };
+
+/// Whether `summary` (a finished run's summary.json) records the run `job` would make.
+bool sameJob(const json& summary, const Job& job) {
+  if (!summary.is_object() || !summary.contains("parameters") ||
+      !sameRun(summary["parameters"], job.parameters))
+    return false;
+  for (const auto& [key, value] : job.identity.items())
+    if (!summary.contains(key) || summary[key] != value) return false;
+  return true;
+}
 
 std::string selfExecutable() {
   std::vector<char> buf(4096);
@@ -242,7 +257,8 @@ json readJson(const fs::path& p);
 
 /// Runs the jobs respecting `after`, `jobs` at a time. A job whose prerequisite failed is skipped.
 /// With `resume`, a job whose folder already holds a readable summary.json (written atomically
-/// at the end of a finished run) counts as done and is not run again.
+/// at the end of a finished run) of the same run (sameJob), and whose prerequisites were kept
+/// too, counts as done and is not run again.
 ///
 /// SIGHUP, SIGINT or SIGTERM (unless ignored when the experiment started) stop it: no job is
 /// started any more, the signal is passed on to the running children, they are waited for, and
@@ -298,13 +314,18 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
       }
       state[pick] = 1;
       bool skip = false;
-      for (int d : all[pick].after) skip = skip || all[static_cast<std::size_t>(d)].status != 0;
+      // A run is kept only when what it used is kept too: a tour of a model whose exploration
+      // was just redone (under another --max-time, say) drives a model it never saw.
+      bool inputs_kept = true;
+      for (int d : all[pick].after) {
+        skip = skip || all[static_cast<std::size_t>(d)].status != 0;
+        inputs_kept = inputs_kept && all[static_cast<std::size_t>(d)].kept;
+      }
       int rc = -2;
       if (!skip) {
         lk.unlock();
-        const json done_before = resume ? readJson(all[pick].dir / "summary.json") : json();
-        const bool reuse = done_before.is_object() && done_before.contains("parameters") &&
-                           sameRun(done_before["parameters"], all[pick].parameters);
+        const bool reuse =
+            resume && inputs_kept && sameJob(readJson(all[pick].dir / "summary.json"), all[pick]);
         rc = reuse ? 0 : runProcess(exe, all[pick], children);
         lk.lock();
         all[pick].kept = reuse;
@@ -410,8 +431,9 @@ class ExperimentCommand : public Command {
     app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]");
     app.add_flag("--resume", resume_,
                  "keep the runs an earlier experiment with the same arguments finished in --out "
-                 "(their summary.json exists and records the same effective parameters) and run "
-                 "only the rest");
+                 "(their summary.json exists and records the same world, seed and effective "
+                 "parameters, and a learned tour's exploration was kept too) and run only the "
+                 "rest");
     opts_.add(app, "out/experiment");
   }
 
@@ -474,6 +496,7 @@ class ExperimentCommand : public Command {
         if (max_time_) j.args.insert(j.args.end(), {"--max-time", formatNumber(*max_time_, 17)});
         j.args.insert(j.args.end(), pass.begin(), pass.end());
         j.parameters = explore_parameters;
+        j.identity = {{"world", world->name()}, {"method", m}, {"seed", s}};
         explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
         jobs.push_back(j);
       }
@@ -485,6 +508,8 @@ class ExperimentCommand : public Command {
                   "--seed", std::to_string(s), "--out", b.dir.string()};
         b.args.insert(b.args.end(), pass.begin(), pass.end());
         b.parameters = tour_parameters;
+        b.identity = {
+            {"world", world->name()}, {"tour", t}, {"navigator", "baseline"}, {"seed", s}};
         jobs.push_back(b);
         // The oracle (the world's true costs) is model-free too: the reference every learned
         // model is measured against.
@@ -494,6 +519,7 @@ class ExperimentCommand : public Command {
                   "--seed", std::to_string(s), "--out", o.dir.string()};
         o.args.insert(o.args.end(), pass.begin(), pass.end());
         o.parameters = tour_parameters;
+        o.identity = {{"world", world->name()}, {"tour", t}, {"navigator", "oracle"}, {"seed", s}};
         jobs.push_back(o);
         for (const auto& m : methods)
           for (const std::string nav : {"learned", "gait-selection"}) {
@@ -515,6 +541,7 @@ class ExperimentCommand : public Command {
                       j.dir.string()};
             j.args.insert(j.args.end(), pass.begin(), pass.end());
             j.parameters = tour_parameters;
+            j.identity = {{"world", world->name()}, {"tour", t}, {"navigator", nav}, {"seed", s}};
             j.after = {explore_job[m + "/" + std::to_string(s)]};
             jobs.push_back(j);
           }
