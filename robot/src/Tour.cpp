@@ -167,20 +167,20 @@ TourOptions TourOptions::fromParameters(const Parameters& p) {
   return o;
 }
 
-TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navigator navigator,
-                     const NavigationModel* model, const Parameters& params, std::uint64_t seed) {
+void checkTourInputs(const World& world, const Tour& tour, Navigator navigator,
+                     const NavigationModel* model) {
   if (navigator == Navigator::Oracle && model != nullptr)
     throw InvalidConfig("--navigator oracle plans on the world's true costs and takes no --model");
   if (navigator != Navigator::Baseline && navigator != Navigator::Oracle && model == nullptr)
     throw InvalidConfig(std::string("--navigator ") + navigatorName(navigator) + " needs --model");
-  if (model && model->gaits.size() != world->gaits().size())
+  if (model && model->gaits.size() != world.gaits().size())
     throw InvalidInput("--model: the model has " + std::to_string(model->gaits.size()) +
-                       " gaits, the world " + std::to_string(world->gaits().size()));
+                       " gaits, the world " + std::to_string(world.gaits().size()));
   if (model)
     for (std::size_t g = 0; g < model->gaits.size(); ++g)
-      if (model->gaits[g] != world->gaits()[g].name)
+      if (model->gaits[g] != world.gaits()[g].name)
         throw InvalidInput("--model: gait '" + model->gaits[g] + "' is not the world's gait '" +
-                           world->gaits()[g].name + "'");
+                           world.gaits()[g].name + "'");
   if (tour.points.size() < 2)
     throw InvalidInput("tour '" + tour.name + "' has fewer than 2 points");
   // A model learned on another world plans on a map that may not hold the tour: its waypoints
@@ -194,10 +194,15 @@ TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navig
         msg << "--model: its map (x " << mg.origin.x() << ".." << mg.origin.x() + mg.sizeX()
             << " m, y " << mg.origin.y() << ".." << mg.origin.y() + mg.sizeY()
             << " m) does not hold waypoint " << k << " (" << tour.points[k].x() << ", "
-            << tour.points[k].y() << ") of tour '" << tour.name << "' of world " << world->name()
+            << tour.points[k].y() << ") of tour '" << tour.name << "' of world " << world.name()
             << ": was it learned on another world?";
         throw InvalidInput(msg.str());
       }
+}
+
+TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour, Navigator navigator,
+                     const NavigationModel* model, const Parameters& params, std::uint64_t seed) {
+  checkTourInputs(*world, tour, navigator, model);
   const TourOptions options = TourOptions::fromParameters(params);
   const auto cm_options = planning::CostMapOptions::fromParameters(params);
   // The per-gait costs the navigator plans and picks gaits with: the model's, or the truth's.

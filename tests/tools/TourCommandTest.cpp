@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "tools/TinyCommand.hpp"
@@ -52,6 +54,43 @@ TEST_F(TourCommand, BadInputIsExitTwoWithOneLine) {
             2);
   EXPECT_NE(err.find("--tour: world tiny: no tour named 'nope'"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir_ / "w" / "summary.json"));
+}
+
+TEST_F(TourCommand, AModelItRefusesLeavesThePreviousOutputsAndNoNewFolder) {
+  // A model of tiny whose gaits are listed in another order: refused with exit 2. It was refused
+  // only inside the tour, after --out had been made and its previous summary.json removed.
+  ASSERT_EQ(travex("explore --world '" + kTiny.string() + "' --max-time 1 --out '" +
+                       (dir_ / "e").string() + "'",
+                   dir_ / "l1"),
+            0);
+  const fs::path nav = dir_ / "e" / "model" / "navigation.yaml";
+  std::string yaml;
+  {
+    std::ifstream in(nav);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    yaml = ss.str();
+  }
+  const auto at = yaml.find("gaits: [fast, tall]");
+  ASSERT_NE(at, std::string::npos) << yaml;
+  yaml.replace(at, 19, "gaits: [tall, fast]");
+  std::ofstream(nav) << yaml;
+  const std::string tour = "tour --world '" + kTiny.string() + "' --tour tour1";
+  ASSERT_EQ(travex(tour + " --out '" + (dir_ / "t").string() + "'", dir_ / "l2"), 0);
+  ASSERT_TRUE(fs::exists(dir_ / "t" / "summary.json"));
+  for (const char* out : {"t", "n"}) {
+    std::string err;
+    EXPECT_EQ(travex(tour + " --model '" + (dir_ / "e" / "model").string() + "' --out '" +
+                         (dir_ / out).string() + "'",
+                     dir_ / (std::string("l3") + out), &err),
+              2)
+        << out;
+    EXPECT_NE(err.find("--model: gait 'tall' is not the world's gait 'fast'"), std::string::npos)
+        << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "t" / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "n"));
 }
 
 }  // namespace

@@ -53,6 +53,16 @@ class TourCommand : public Command {
     if (!model_free && !model)
       throw InvalidConfig(std::string("--navigator ") + robot::navigatorName(nav) +
                           " needs --model");
+    // All that driveTour refuses is refused before --out is touched: a model of other gaits, or
+    // one whose map misses a waypoint, used to be refused after outDir() had removed the
+    // previous run's summary.json. Named as withModelWorld names it below.
+    try {
+      robot::checkTourInputs(*world, tour, nav, model ? &*model : nullptr);
+    } catch (const InvalidInput& e) {
+      if (!model || model->world.empty() || model->world == world->name()) throw;
+      throw InvalidInput(std::string(e.what()) + " (the model was learned on world '" +
+                         model->world + "')");
+    }
     const fs::path out = opts_.outDir();
     // A model from another world: its extent may overlap this world's by chance.
     const robot::TourResult r =

@@ -68,10 +68,17 @@ struct TourOptions {
   static TourOptions fromParameters(const Parameters& p);
 };
 
+/// What driveTour refuses before it drives: learned/gait-selection without a model or the oracle
+/// with one (InvalidConfig); a model of other gaits than the world's, a tour of fewer than 2
+/// points, or a model whose map does not hold every waypoint (InvalidInput). Cheap, so that a
+/// command can refuse before it touches its output folder.
+void checkTourInputs(const World& world, const Tour& tour, Navigator navigator,
+                     const NavigationModel* model);
+
 /// Drives `tour` on `world` with `navigator`. Without a model, plans on the world's true
 /// geometric passability (a perfect spatial map with no cost knowledge). Deterministic for a seed.
-/// @throws InvalidConfig when learned/gait-selection is asked for without a model, or the oracle
-///         with one (it plans on trueNavigationModel()).
+/// @throws InvalidConfig / InvalidInput as checkTourInputs (the oracle plans on
+///         trueNavigationModel()).
 [[nodiscard]] TourResult driveTour(std::shared_ptr<const World> world, const Tour& tour,
                                    Navigator navigator, const NavigationModel* model,
                                    const Parameters& params, std::uint64_t seed);
