@@ -544,7 +544,11 @@ TEST_F(ExperimentCommand, RepeatedMethodOrTourIsExitTwoBeforeAnyRun) {
   // A name given twice ran the same runs twice into the same folders and listed the row twice.
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
       {{"--methods", "proposed,greedy,proposed"}, "--methods: 'proposed'"},
-      {{"--methods", "proposed", "--tours", "tour1,tour1"}, "--tours: 'tour1'"}};
+      {{"--methods", "proposed", "--tours", "tour1,tour1"}, "--tours: 'tour1'"},
+      // A --tours naming no tour ran every tour of the world; --methods so was refused already.
+      {{"--methods", "proposed", "--tours", ","}, "--tours: no tour given"},
+      {{"--methods", "proposed", "--tours", ""}, "--tours: no tour given"},
+      {{"--methods", ","}, "--methods: no method given"}};
   expectRefusedBeforeAnyRun({"experiment", "--world", kTiny.string(), "--runs", "1"}, cases,
                             dir_ / "r");
 }

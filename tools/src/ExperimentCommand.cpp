@@ -424,7 +424,8 @@ class ExperimentCommand : public Command {
   void configure(CLI::App& app) override {
     app.add_option("--world", world_, "world folder (world-format.md)")->required();
     app.add_option("--runs", runs_, "explorations per method")->check(unsignedInteger(1, 100000));
-    app.add_option("--tours", tours_, "comma-separated tour names (default: all of the world's)");
+    tours_opt_ = app.add_option("--tours", tours_,
+                                "comma-separated tour names (default: all of the world's)");
     app.add_option("--jobs", jobs_, "runs in parallel")->check(unsignedInteger(1, 1024));
     app.add_option("--methods", methods_,
                    "comma-separated exploration methods (default proposed,greedy,spatial-only)");
@@ -456,6 +457,10 @@ class ExperimentCommand : public Command {
       if (m != "proposed" && m != "greedy" && m != "spatial-only")
         throw InvalidConfig("--methods: unknown method '" + m + "'");
     std::vector<std::string> tours = split(tours_);
+    // As --methods: a --tours that names none ("", ",") is a mistake, not "all of them" (it ran
+    // every tour of the world).
+    if (tours.empty() && tours_opt_->count() > 0)
+      throw InvalidConfig("--tours: no tour given ('" + tours_ + "')");
     if (tours.empty())
       for (const auto& t : world->tours()) tours.push_back(t.name);
     refuseRepeats(tours, "--tours");
@@ -898,6 +903,7 @@ class ExperimentCommand : public Command {
   }
 
   std::string world_, tours_, methods_ = "proposed,greedy,spatial-only";
+  CLI::Option* tours_opt_ = nullptr;
   int runs_ = 10, jobs_ = 2;
   std::optional<double> max_time_;
   bool resume_ = false;
