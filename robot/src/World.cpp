@@ -404,6 +404,16 @@ WorldSpec parseSpec(const YamlCtx& ctx, const YAML::Node& y) {
   return s;
 }
 
+/// Gait and tour names become parts of output file names (explore's
+/// figures/cost_prediction_GAIT.png and model/cost_GAIT.tif, experiment's runs/.../tour-TOUR):
+/// a '/' in one made sub-folders, and "../" wrote, and experiment's fresh-folder step removed,
+/// outside --out.
+void checkFileNamePart(const YamlCtx& ctx, const std::string& what, const std::string& name) {
+  if (name.find_first_of(std::string("/\0", 2)) != std::string::npos)
+    ctx.fail(what + " '" + name +
+             "' holds a '/' or a NUL character (names become parts of output file names)");
+}
+
 /// Value checks shared by load() and create().
 void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   if (s.name.empty()) ctx.fail("'name' must not be empty");
@@ -416,6 +426,7 @@ void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   for (const Gait& g : s.gaits) {
     if (g.name.empty()) ctx.fail("a gait has an empty name");
     if (!names.insert(g.name).second) ctx.fail("gait '" + g.name + "' is declared twice");
+    checkFileNamePart(ctx, "gait", g.name);
     if (!(g.max_speed > 0) || !std::isfinite(g.max_speed))
       ctx.fail("gait '" + g.name + "': max_speed must be > 0, got " +
                formatNumber(g.max_speed, 12));
@@ -468,6 +479,7 @@ void validateSpec(const YamlCtx& ctx, const WorldSpec& s) {
   std::set<std::string> tours;
   for (const Tour& t : s.tours) {
     if (!tours.insert(t.name).second) ctx.fail("tour '" + t.name + "' is declared twice");
+    checkFileNamePart(ctx, "tour", t.name);
     if (t.points.empty()) ctx.fail("tour '" + t.name + "' has no points");
   }
 }

@@ -540,6 +540,38 @@ TEST_F(ExperimentCommand, ResumeRedoesTheToursOfARedoneExplorationAndKeepsNoOthe
   EXPECT_EQ(json::parse(in)["world"], "other");
 }
 
+TEST_F(ExperimentCommand, ATourOrGaitNameWithASlashIsExitTwoAndNothingIsWrittenOutsideOut) {
+  // Names become parts of file names: a tour "../../x" put runs under runs/x and
+  // figures/../../x_total.png beside --out (and a run's fresh-folder step removes that folder
+  // first); a gait "t/a" made sub-folders of figures/ and model/.
+  const std::string yaml = slurp(kTiny / "world.yaml");
+  const std::vector<std::pair<std::string, std::string>> edits{{"  tour1: ", "  \"../../x\": "},
+                                                               {"name: tall,", "name: \"t/a\","}};
+  int k = 0;
+  for (const auto& [from, to] : edits) {
+    const fs::path box = dir_ / ("box" + std::to_string(k++)), world = box / "w";
+    fs::create_directories(world);
+    for (const auto& e : fs::directory_iterator(kTiny))
+      fs::copy(e.path(), world / e.path().filename());
+    std::string edited = yaml;
+    const auto at = edited.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    edited.replace(at, from.size(), to);
+    if (from.rfind("name: tall", 0) == 0)  // the terrains' speeds name the gait too
+      for (auto p = edited.find("tall: "); p != std::string::npos; p = edited.find("tall: ", p))
+        edited.replace(p, 4, "\"t/a\"");
+    travex::test::writeFile(world / "world.yaml", edited);
+    const fs::path out = box / "a" / "b" / "out";
+    const RunResult r =
+        runTravex({"experiment", "--world", world.string(), "--runs", "1", "--methods",
+                   "spatial-only", "--max-time", "5", "--out", out.string()});
+    EXPECT_EQ(r.code, 2) << to << ": " << r.err;
+    EXPECT_NE(r.err.find("holds a '/'"), std::string::npos) << r.err;
+    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(box / "a")) << to;
+  }
+}
+
 TEST_F(ExperimentCommand, RepeatedMethodOrTourIsExitTwoBeforeAnyRun) {
   // A name given twice ran the same runs twice into the same folders and listed the row twice.
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
