@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -569,6 +570,28 @@ TEST_F(ExperimentCommand, ATourOrGaitNameWithASlashIsExitTwoAndNothingIsWrittenO
     EXPECT_NE(r.err.find("holds a '/'"), std::string::npos) << r.err;
     EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
     EXPECT_FALSE(fs::exists(box / "a")) << to;
+  }
+}
+
+TEST_F(ExperimentCommand, EveryRunUsesTheConfigTheExperimentReadOnce) {
+  // --config from a stream (here /dev/stdin; --config <(...) alike) is read once by the
+  // experiment. It was passed on as a path, so every run read it again and found it empty:
+  // report.json recorded cost_loss 3 while the runs used 10.
+  const fs::path cfg = dir_ / "cfg.yaml", out = dir_ / "stdin";
+  travex::test::writeFile(cfg, "cost_loss: 3\n");
+  const std::string cmd = "'" + std::string(TRAVEX_EXE) + "' experiment --world '" +
+                          kTiny.string() +
+                          "' --runs 1 --methods spatial-only --max-time 5 --config /dev/stdin "
+                          "--set hist_radius=0.3 --out '" +
+                          out.string() + "' < '" + cfg.string() + "' > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  for (const char* f : {"report.json", "runs/spatial-only-1/explore/summary.json",
+                        "runs/baseline-1/tour-tour1/summary.json",
+                        "runs/spatial-only-1/tour-tour1-learned/summary.json"}) {
+    const json j = json::parse(slurp(out / f));
+    EXPECT_EQ(j["parameters"]["cost_loss"].get<double>(), 3.0) << f;
+    EXPECT_EQ(j["parameters"]["hist_radius"].get<double>(), 0.3) << f;
   }
 }
 

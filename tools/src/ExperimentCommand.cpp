@@ -482,10 +482,22 @@ class ExperimentCommand : public Command {
       fs::remove(out / stale, ec);
     }
 
-    std::vector<std::string> pass;  // parameter flags every child gets
-    if (!opts_.config.empty()) pass.insert(pass.end(), {"--config", opts_.config});
-    for (const auto& s : opts_.sets) pass.insert(pass.end(), {"--set", s});
-    if (!opts_.profile.empty()) pass.insert(pass.end(), {"--profile", opts_.profile});
+    // The parameter flags of the children: the effective values themselves, not the --config
+    // and --set that gave them. --config is read once, here: from a pipe (--config <(...),
+    // --config /dev/stdin) every run read it empty, and a file edited during a long experiment
+    // changed the later runs, while report.json recorded the parameters read here.
+    const auto parameterFlags = [&](const json& values) {
+      std::vector<std::string> flags;
+      if (!opts_.profile.empty()) flags.insert(flags.end(), {"--profile", opts_.profile});
+      for (const auto& [name, value] : values.items())
+        if (name != "profile")  // the profile labels the values; --profile above picks it
+          flags.insert(flags.end(), {"--set", name + "=" +
+                                                  (value.is_string() ? value.get<std::string>()
+                                                                     : value.dump())});
+      return flags;
+    };
+    const std::vector<std::string> explore_flags = parameterFlags(explore_parameters),
+                                   tour_flags = parameterFlags(tour_parameters);
 
     std::vector<Job> jobs;
     std::vector<std::uint64_t> seeds;
@@ -499,7 +511,7 @@ class ExperimentCommand : public Command {
         j.args = {"explore", "--world",         world_,  "--method",    m,
                   "--seed",  std::to_string(s), "--out", j.dir.string()};
         if (max_time_) j.args.insert(j.args.end(), {"--max-time", formatNumber(*max_time_, 17)});
-        j.args.insert(j.args.end(), pass.begin(), pass.end());
+        j.args.insert(j.args.end(), explore_flags.begin(), explore_flags.end());
         j.parameters = explore_parameters;
         j.identity = {{"world", world->name()}, {"method", m}, {"seed", s}};
         explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
@@ -511,7 +523,7 @@ class ExperimentCommand : public Command {
         b.dir = out / "runs" / ("baseline-" + std::to_string(s)) / ("tour-" + t);
         b.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "baseline",
                   "--seed", std::to_string(s), "--out", b.dir.string()};
-        b.args.insert(b.args.end(), pass.begin(), pass.end());
+        b.args.insert(b.args.end(), tour_flags.begin(), tour_flags.end());
         b.parameters = tour_parameters;
         b.identity = {
             {"world", world->name()}, {"tour", t}, {"navigator", "baseline"}, {"seed", s}};
@@ -522,7 +534,7 @@ class ExperimentCommand : public Command {
         o.dir = out / "runs" / ("oracle-" + std::to_string(s)) / ("tour-" + t);
         o.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "oracle",
                   "--seed", std::to_string(s), "--out", o.dir.string()};
-        o.args.insert(o.args.end(), pass.begin(), pass.end());
+        o.args.insert(o.args.end(), tour_flags.begin(), tour_flags.end());
         o.parameters = tour_parameters;
         o.identity = {{"world", world->name()}, {"tour", t}, {"navigator", "oracle"}, {"seed", s}};
         jobs.push_back(o);
@@ -544,7 +556,7 @@ class ExperimentCommand : public Command {
                       std::to_string(s),
                       "--out",
                       j.dir.string()};
-            j.args.insert(j.args.end(), pass.begin(), pass.end());
+            j.args.insert(j.args.end(), tour_flags.begin(), tour_flags.end());
             j.parameters = tour_parameters;
             j.identity = {{"world", world->name()}, {"tour", t}, {"navigator", nav}, {"seed", s}};
             j.after = {explore_job[m + "/" + std::to_string(s)]};
