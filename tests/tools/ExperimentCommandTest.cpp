@@ -420,6 +420,8 @@ TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {
       {{"--world", broken.string()}, "resolution"},
       {{"--world", kTiny.string(), "--tours", "nope"}, "--tours"},
       {{"--world", kTiny.string(), "--max-time", "-5"}, "--max-time"},
+      // strtod reads it as 16 s; --set max_time=0x10 was refused already.
+      {{"--world", kTiny.string(), "--max-time", "0x10"}, "--max-time: must be a decimal"},
       {{"--world", kTiny.string(), "--runs", "0"}, "--runs"},
       {{"--world", kTiny.string(), "--jobs", "0"}, "--jobs"},
       {{"--world", kTiny.string(), "--seed", "18446744073709551615", "--runs", "2"}, "--seed"},

@@ -167,6 +167,13 @@ TEST_F(ExploreCommand, BadInputIsExitTwoWithOneLine) {
             2);
   EXPECT_NE(err.find("--seed"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  // strtod's hexadecimal ran 16 simulated seconds; --set max_time=0x10 was refused already.
+  EXPECT_EQ(travex("explore --world '" + kTiny.string() + "' --max-time 0x10 --out '" +
+                       (dir_ / "u").string() + "'",
+                   dir_ / "l11", &err),
+            2);
+  EXPECT_NE(err.find("--max-time: must be a decimal number, got '0x10'"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_FALSE(fs::exists(dir_ / "u"));
 }
 

@@ -107,6 +107,8 @@ TEST_F(GtspCommand, BadFlagsExitTwo) {
   for (const std::vector<std::string>& flags :
        std::vector<std::vector<std::string>>{{"--iterations", "0"},
                                              {"--time-limit", "-1"},
+                                             // strtod's hexadecimal: 1 s nobody wrote.
+                                             {"--time-limit", "0x1"},
                                              {"--method", "lkh"},
                                              {"--iterations", "x"},
                                              // CLI11 alone wraps "-1" to 2^64 - 1 and saturates

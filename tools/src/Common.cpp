@@ -69,6 +69,16 @@ CLI::Validator unsignedInteger(std::uint64_t min, std::uint64_t max) {
       "UINT");
 }
 
+CLI::Validator decimalNumber() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text.find_first_of("xX") != std::string::npos)
+          return "must be a decimal number, got '" + text + "'";
+        return {};
+      },
+      "");
+}
+
 bool CommonOptions::showProgress() const { return progress || ::isatty(STDERR_FILENO) == 1; }
 
 std::filesystem::path CommonOptions::outDir() const {

@@ -50,6 +50,11 @@ struct CommonOptions {
 [[nodiscard]] CLI::Validator unsignedInteger(
     std::uint64_t min = 0, std::uint64_t max = std::numeric_limits<std::uint64_t>::max());
 
+/// CLI11 check for a real-number flag (--max-time, --time-limit): refuses hexadecimal text.
+/// CLI11 converts with strtod, which reads "0x10" as 16 (and "0x1p3" as 8); the parameters
+/// (--set, --config) refuse it, since no value means that.
+[[nodiscard]] CLI::Validator decimalNumber();
+
 /// Writes `j` (with "parameters" added from `params`) to DIR/summary.json atomically.
 void writeSummary(const std::filesystem::path& dir, nlohmann::json j, const Parameters& params);
 

@@ -429,7 +429,8 @@ class ExperimentCommand : public Command {
     app.add_option("--jobs", jobs_, "runs in parallel")->check(unsignedInteger(1, 1024));
     app.add_option("--methods", methods_,
                    "comma-separated exploration methods (default proposed,greedy,spatial-only)");
-    app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]");
+    app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]")
+        ->check(decimalNumber());
     app.add_flag("--resume", resume_,
                  "keep the runs an earlier experiment with the same arguments finished in --out "
                  "(their summary.json exists and records the same world, seed and effective "

@@ -31,7 +31,7 @@ class ExploreCommand : public Command {
   void configure(CLI::App& app) override {
     app.add_option("--world", world_, "world folder (world-format.md)")->required();
     app.add_option("--method", method_, "proposed|greedy|spatial-only");
-    app.add_option("--max-time", max_time_, "simulated-time bound [s]");
+    app.add_option("--max-time", max_time_, "simulated-time bound [s]")->check(decimalNumber());
     opts_.add(app, "out/explore");
   }
   int run() override {

@@ -27,7 +27,8 @@ class GtspCommand : public Command {
         ->required();
     time_opt_ =
         app.add_option("--time-limit", time_limit_,
-                       "wall-clock cap [s]; only a cap (default: gtsp_time_limit, 0 = none)");
+                       "wall-clock cap [s]; only a cap (default: gtsp_time_limit, 0 = none)")
+            ->check(decimalNumber());
     // Counts up to gtsp_iterations' own bound; CLI11 alone saturated "99999999999999999999" to
     // 2^63 - 1 iterations, which never end.
     iter_opt_ = app.add_option("--iterations", iterations_,
