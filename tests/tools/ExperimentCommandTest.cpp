@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -419,6 +420,8 @@ TEST_F(ExperimentCommand, BadInputIsExitTwoWithOneLine) {
       {{"--world", broken.string()}, "resolution"},
       {{"--world", kTiny.string(), "--tours", "nope"}, "--tours"},
       {{"--world", kTiny.string(), "--max-time", "-5"}, "--max-time"},
+      // strtod reads it as 16 s; --set max_time=0x10 was refused already.
+      {{"--world", kTiny.string(), "--max-time", "0x10"}, "--max-time: must be a decimal"},
       {{"--world", kTiny.string(), "--runs", "0"}, "--runs"},
       {{"--world", kTiny.string(), "--jobs", "0"}, "--jobs"},
       {{"--world", kTiny.string(), "--seed", "18446744073709551615", "--runs", "2"}, "--seed"},
@@ -501,11 +504,108 @@ TEST_F(ExperimentCommand, ASkippedOrFailedRunReportsNothingLeftFromAnEarlierExpe
   EXPECT_TRUE(sum["parameters"].contains("cost_loss"));
 }
 
+TEST_F(ExperimentCommand, ResumeRedoesTheToursOfARedoneExplorationAndKeepsNoOtherWorldsRuns) {
+  // One exploration (spatial-only, seed 1) and tour1 with four navigators: 5 runs.
+  const fs::path out = dir_ / "resume";
+  const auto experiment = [&](const fs::path& world, const std::string& max_time) {
+    return runTravex({"experiment", "--world", world.string(), "--runs", "1", "--methods",
+                      "spatial-only", "--tours", "tour1", "--max-time", max_time, "--resume",
+                      "--out", out.string()});
+  };
+  const RunResult first = experiment(kTiny, "20");
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_NE(first.out.find("5 runs, 0 of them finished earlier"), std::string::npos) << first.out;
+  // Another --max-time redoes the exploration, so its learned tours drive another model: they
+  // were kept (their own parameters take no --max-time), and the report showed the old model's
+  // times beside the new exploration. The model-free tours are the same runs and kept.
+  const fs::path learned = out / "runs" / "spatial-only-1" / "tour-tour1-learned" / "log.txt";
+  travex::test::writeFile(learned, "kept\n");
+  const RunResult shorter = experiment(kTiny, "5");
+  ASSERT_EQ(shorter.code, 0) << shorter.err;
+  EXPECT_NE(shorter.out.find("5 runs, 2 of them finished earlier and kept"), std::string::npos)
+      << shorter.out;
+  EXPECT_NE(slurp(learned), "kept\n");
+  // Another world with the same resolution, footprint, sensor and gaits gives the same
+  // parameters: all five runs of tiny were kept as the other world's.
+  const fs::path other = dir_ / "other";
+  fs::create_directories(other);
+  for (const auto& e : fs::directory_iterator(kTiny))
+    fs::copy(e.path(), other / e.path().filename());
+  std::string yaml = slurp(other / "world.yaml");
+  const auto at = yaml.find("name: tiny\n");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 11, "name: other\n");
+  travex::test::writeFile(other / "world.yaml", yaml);
+  const RunResult moved = experiment(other, "5");
+  ASSERT_EQ(moved.code, 0) << moved.err;
+  EXPECT_NE(moved.out.find("5 runs, 0 of them finished earlier"), std::string::npos) << moved.out;
+  std::ifstream in(out / "runs" / "baseline-1" / "tour-tour1" / "summary.json");
+  EXPECT_EQ(json::parse(in)["world"], "other");
+}
+
+TEST_F(ExperimentCommand, ATourOrGaitNameWithASlashIsExitTwoAndNothingIsWrittenOutsideOut) {
+  // Names become parts of file names: a tour "../../x" put runs under runs/x and
+  // figures/../../x_total.png beside --out (and a run's fresh-folder step removes that folder
+  // first); a gait "t/a" made sub-folders of figures/ and model/.
+  const std::string yaml = slurp(kTiny / "world.yaml");
+  const std::vector<std::pair<std::string, std::string>> edits{{"  tour1: ", "  \"../../x\": "},
+                                                               {"name: tall,", "name: \"t/a\","}};
+  int k = 0;
+  for (const auto& [from, to] : edits) {
+    const fs::path box = dir_ / ("box" + std::to_string(k++)), world = box / "w";
+    fs::create_directories(world);
+    for (const auto& e : fs::directory_iterator(kTiny))
+      fs::copy(e.path(), world / e.path().filename());
+    std::string edited = yaml;
+    const auto at = edited.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    edited.replace(at, from.size(), to);
+    if (from.rfind("name: tall", 0) == 0)  // the terrains' speeds name the gait too
+      for (auto p = edited.find("tall: "); p != std::string::npos; p = edited.find("tall: ", p))
+        edited.replace(p, 4, "\"t/a\"");
+    travex::test::writeFile(world / "world.yaml", edited);
+    const fs::path out = box / "a" / "b" / "out";
+    const RunResult r =
+        runTravex({"experiment", "--world", world.string(), "--runs", "1", "--methods",
+                   "spatial-only", "--max-time", "5", "--out", out.string()});
+    EXPECT_EQ(r.code, 2) << to << ": " << r.err;
+    EXPECT_NE(r.err.find("holds a '/'"), std::string::npos) << r.err;
+    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(box / "a")) << to;
+  }
+}
+
+TEST_F(ExperimentCommand, EveryRunUsesTheConfigTheExperimentReadOnce) {
+  // --config from a stream (here /dev/stdin; --config <(...) alike) is read once by the
+  // experiment. It was passed on as a path, so every run read it again and found it empty:
+  // report.json recorded cost_loss 3 while the runs used 10.
+  const fs::path cfg = dir_ / "cfg.yaml", out = dir_ / "stdin";
+  travex::test::writeFile(cfg, "cost_loss: 3\n");
+  const std::string cmd = "'" + std::string(TRAVEX_EXE) + "' experiment --world '" +
+                          kTiny.string() +
+                          "' --runs 1 --methods spatial-only --max-time 5 --config /dev/stdin "
+                          "--set hist_radius=0.3 --out '" +
+                          out.string() + "' < '" + cfg.string() + "' > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  for (const char* f : {"report.json", "runs/spatial-only-1/explore/summary.json",
+                        "runs/baseline-1/tour-tour1/summary.json",
+                        "runs/spatial-only-1/tour-tour1-learned/summary.json"}) {
+    const json j = json::parse(slurp(out / f));
+    EXPECT_EQ(j["parameters"]["cost_loss"].get<double>(), 3.0) << f;
+    EXPECT_EQ(j["parameters"]["hist_radius"].get<double>(), 0.3) << f;
+  }
+}
+
 TEST_F(ExperimentCommand, RepeatedMethodOrTourIsExitTwoBeforeAnyRun) {
   // A name given twice ran the same runs twice into the same folders and listed the row twice.
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
       {{"--methods", "proposed,greedy,proposed"}, "--methods: 'proposed'"},
-      {{"--methods", "proposed", "--tours", "tour1,tour1"}, "--tours: 'tour1'"}};
+      {{"--methods", "proposed", "--tours", "tour1,tour1"}, "--tours: 'tour1'"},
+      // A --tours naming no tour ran every tour of the world; --methods so was refused already.
+      {{"--methods", "proposed", "--tours", ","}, "--tours: no tour given"},
+      {{"--methods", "proposed", "--tours", ""}, "--tours: no tour given"},
+      {{"--methods", ","}, "--methods: no method given"}};
   expectRefusedBeforeAnyRun({"experiment", "--world", kTiny.string(), "--runs", "1"}, cases,
                             dir_ / "r");
 }

@@ -68,7 +68,22 @@ struct Job {
   /// The effective parameters the run records in its summary.json; --resume keeps a finished
   /// run only when they match (a run made under other --set/--config/--profile is redone).
   json parameters;
+  /// What the run is (world, method or tour and navigator, seed): keys its summary.json must
+  /// hold with these values for --resume to keep it. Two worlds of the same resolution,
+  /// footprint, sensor and gaits give the same parameters, so the parameters alone kept another
+  /// world's runs as this world's.
+  json identity = json::object();
 };
+
+/// Whether `summary` (a finished run's summary.json) records the run `job` would make.
+bool sameJob(const json& summary, const Job& job) {
+  if (!summary.is_object() || !summary.contains("parameters") ||
+      !sameRun(summary["parameters"], job.parameters))
+    return false;
+  for (const auto& [key, value] : job.identity.items())
+    if (!summary.contains(key) || summary[key] != value) return false;
+  return true;
+}
 
 std::string selfExecutable() {
   std::vector<char> buf(4096);
@@ -242,7 +257,8 @@ json readJson(const fs::path& p);
 
 /// Runs the jobs respecting `after`, `jobs` at a time. A job whose prerequisite failed is skipped.
 /// With `resume`, a job whose folder already holds a readable summary.json (written atomically
-/// at the end of a finished run) counts as done and is not run again.
+/// at the end of a finished run) of the same run (sameJob), and whose prerequisites were kept
+/// too, counts as done and is not run again.
 ///
 /// SIGHUP, SIGINT or SIGTERM (unless ignored when the experiment started) stop it: no job is
 /// started any more, the signal is passed on to the running children, they are waited for, and
@@ -298,13 +314,18 @@ void runAll(std::vector<Job>& all, int jobs, bool progress, bool resume) {
       }
       state[pick] = 1;
       bool skip = false;
-      for (int d : all[pick].after) skip = skip || all[static_cast<std::size_t>(d)].status != 0;
+      // A run is kept only when what it used is kept too: a tour of a model whose exploration
+      // was just redone (under another --max-time, say) drives a model it never saw.
+      bool inputs_kept = true;
+      for (int d : all[pick].after) {
+        skip = skip || all[static_cast<std::size_t>(d)].status != 0;
+        inputs_kept = inputs_kept && all[static_cast<std::size_t>(d)].kept;
+      }
       int rc = -2;
       if (!skip) {
         lk.unlock();
-        const json done_before = resume ? readJson(all[pick].dir / "summary.json") : json();
-        const bool reuse = done_before.is_object() && done_before.contains("parameters") &&
-                           sameRun(done_before["parameters"], all[pick].parameters);
+        const bool reuse =
+            resume && inputs_kept && sameJob(readJson(all[pick].dir / "summary.json"), all[pick]);
         rc = reuse ? 0 : runProcess(exe, all[pick], children);
         lk.lock();
         all[pick].kept = reuse;
@@ -403,15 +424,18 @@ class ExperimentCommand : public Command {
   void configure(CLI::App& app) override {
     app.add_option("--world", world_, "world folder (world-format.md)")->required();
     app.add_option("--runs", runs_, "explorations per method")->check(unsignedInteger(1, 100000));
-    app.add_option("--tours", tours_, "comma-separated tour names (default: all of the world's)");
+    tours_opt_ = app.add_option("--tours", tours_,
+                                "comma-separated tour names (default: all of the world's)");
     app.add_option("--jobs", jobs_, "runs in parallel")->check(unsignedInteger(1, 1024));
     app.add_option("--methods", methods_,
                    "comma-separated exploration methods (default proposed,greedy,spatial-only)");
-    app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]");
+    app.add_option("--max-time", max_time_, "simulated-time bound of each exploration [s]")
+        ->check(decimalNumber());
     app.add_flag("--resume", resume_,
                  "keep the runs an earlier experiment with the same arguments finished in --out "
-                 "(their summary.json exists and records the same effective parameters) and run "
-                 "only the rest");
+                 "(their summary.json exists and records the same world, seed and effective "
+                 "parameters, and a learned tour's exploration was kept too) and run only the "
+                 "rest");
     opts_.add(app, "out/experiment");
   }
 
@@ -434,6 +458,10 @@ class ExperimentCommand : public Command {
       if (m != "proposed" && m != "greedy" && m != "spatial-only")
         throw InvalidConfig("--methods: unknown method '" + m + "'");
     std::vector<std::string> tours = split(tours_);
+    // As --methods: a --tours that names none ("", ",") is a mistake, not "all of them" (it ran
+    // every tour of the world).
+    if (tours.empty() && tours_opt_->count() > 0)
+      throw InvalidConfig("--tours: no tour given ('" + tours_ + "')");
     if (tours.empty())
       for (const auto& t : world->tours()) tours.push_back(t.name);
     refuseRepeats(tours, "--tours");
@@ -455,10 +483,22 @@ class ExperimentCommand : public Command {
       fs::remove(out / stale, ec);
     }
 
-    std::vector<std::string> pass;  // parameter flags every child gets
-    if (!opts_.config.empty()) pass.insert(pass.end(), {"--config", opts_.config});
-    for (const auto& s : opts_.sets) pass.insert(pass.end(), {"--set", s});
-    if (!opts_.profile.empty()) pass.insert(pass.end(), {"--profile", opts_.profile});
+    // The parameter flags of the children: the effective values themselves, not the --config
+    // and --set that gave them. --config is read once, here: from a pipe (--config <(...),
+    // --config /dev/stdin) every run read it empty, and a file edited during a long experiment
+    // changed the later runs, while report.json recorded the parameters read here.
+    const auto parameterFlags = [&](const json& values) {
+      std::vector<std::string> flags;
+      if (!opts_.profile.empty()) flags.insert(flags.end(), {"--profile", opts_.profile});
+      for (const auto& [name, value] : values.items())
+        if (name != "profile")  // the profile labels the values; --profile above picks it
+          flags.insert(flags.end(), {"--set", name + "=" +
+                                                  (value.is_string() ? value.get<std::string>()
+                                                                     : value.dump())});
+      return flags;
+    };
+    const std::vector<std::string> explore_flags = parameterFlags(explore_parameters),
+                                   tour_flags = parameterFlags(tour_parameters);
 
     std::vector<Job> jobs;
     std::vector<std::uint64_t> seeds;
@@ -472,8 +512,9 @@ class ExperimentCommand : public Command {
         j.args = {"explore", "--world",         world_,  "--method",    m,
                   "--seed",  std::to_string(s), "--out", j.dir.string()};
         if (max_time_) j.args.insert(j.args.end(), {"--max-time", formatNumber(*max_time_, 17)});
-        j.args.insert(j.args.end(), pass.begin(), pass.end());
+        j.args.insert(j.args.end(), explore_flags.begin(), explore_flags.end());
         j.parameters = explore_parameters;
+        j.identity = {{"world", world->name()}, {"method", m}, {"seed", s}};
         explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
         jobs.push_back(j);
       }
@@ -483,8 +524,10 @@ class ExperimentCommand : public Command {
         b.dir = out / "runs" / ("baseline-" + std::to_string(s)) / ("tour-" + t);
         b.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "baseline",
                   "--seed", std::to_string(s), "--out", b.dir.string()};
-        b.args.insert(b.args.end(), pass.begin(), pass.end());
+        b.args.insert(b.args.end(), tour_flags.begin(), tour_flags.end());
         b.parameters = tour_parameters;
+        b.identity = {
+            {"world", world->name()}, {"tour", t}, {"navigator", "baseline"}, {"seed", s}};
         jobs.push_back(b);
         // The oracle (the world's true costs) is model-free too: the reference every learned
         // model is measured against.
@@ -492,8 +535,9 @@ class ExperimentCommand : public Command {
         o.dir = out / "runs" / ("oracle-" + std::to_string(s)) / ("tour-" + t);
         o.args = {"tour",   "--world",         world_,  "--tour",      t, "--navigator", "oracle",
                   "--seed", std::to_string(s), "--out", o.dir.string()};
-        o.args.insert(o.args.end(), pass.begin(), pass.end());
+        o.args.insert(o.args.end(), tour_flags.begin(), tour_flags.end());
         o.parameters = tour_parameters;
+        o.identity = {{"world", world->name()}, {"tour", t}, {"navigator", "oracle"}, {"seed", s}};
         jobs.push_back(o);
         for (const auto& m : methods)
           for (const std::string nav : {"learned", "gait-selection"}) {
@@ -513,8 +557,9 @@ class ExperimentCommand : public Command {
                       std::to_string(s),
                       "--out",
                       j.dir.string()};
-            j.args.insert(j.args.end(), pass.begin(), pass.end());
+            j.args.insert(j.args.end(), tour_flags.begin(), tour_flags.end());
             j.parameters = tour_parameters;
+            j.identity = {{"world", world->name()}, {"tour", t}, {"navigator", nav}, {"seed", s}};
             j.after = {explore_job[m + "/" + std::to_string(s)]};
             jobs.push_back(j);
           }
@@ -871,6 +916,7 @@ class ExperimentCommand : public Command {
   }
 
   std::string world_, tours_, methods_ = "proposed,greedy,spatial-only";
+  CLI::Option* tours_opt_ = nullptr;
   int runs_ = 10, jobs_ = 2;
   std::optional<double> max_time_;
   bool resume_ = false;
