@@ -4,11 +4,13 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
 #include <sstream>
 #include <string_view>
+#include <vector>
 
 #include "travex/core/Error.hpp"
 #include "travex/core/Format.hpp"
@@ -198,11 +200,25 @@ class GtsplibReader {
   }
 
   void load() {
+    std::error_code ec;
+    if (std::filesystem::is_directory(file_, ec)) fail("is a folder, not a GTSPLIB file");
     std::ifstream in(file_, std::ios::binary);
     if (!in) fail("cannot open GTSPLIB file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text_ = ss.str();
+    // Read in chunks, refusing binary data at the first NUL byte: a binary file given by
+    // mistake, or a device such as /dev/zero, was read whole into memory (587 MB in 3 s for
+    // /dev/zero) before the parser could refuse it. GTSPLIB is text.
+    std::vector<char> chunk(1 << 20);
+    while (in) {
+      in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+      const auto got = static_cast<std::size_t>(in.gcount());
+      const auto nul =
+          std::find(chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(got), '\0');
+      if (nul != chunk.begin() + static_cast<std::ptrdiff_t>(got))
+        fail("binary data (a NUL byte at offset " +
+             std::to_string(text_.size() + static_cast<std::size_t>(nul - chunk.begin())) +
+             "), not a GTSPLIB text file");
+      text_.append(chunk.data(), got);
+    }
     if (in.bad()) fail("read error");
     std::size_t start = 0;
     while (start <= text_.size()) {

@@ -99,6 +99,29 @@ TEST_F(GtspCommand, MalformedInstanceExitsTwoWithOneLine) {
   const RunResult missing = runGtsp({(dir_ / "nope.gtsp").string()}, dir_);
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("cannot open"), std::string::npos) << missing.err;
+
+  // A folder was "empty file"; binary data (a device like /dev/zero, read whole into memory
+  // before, 587 MB in 3 s) is refused at its first NUL byte.
+  for (const auto& [input, needle] : std::vector<std::pair<std::string, std::string>>{
+           {dir_.string(), "is a folder, not a GTSPLIB file"},
+           {"/dev/zero", "binary data (a NUL byte at offset 0), not a GTSPLIB text file"}}) {
+    const RunResult r = runGtsp({input}, dir_);
+    EXPECT_EQ(r.code, 2) << input;
+    EXPECT_TRUE(r.out.empty()) << input;
+    EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(input + ": " + needle), std::string::npos) << r.err;
+  }
+}
+
+TEST_F(GtspCommand, AnInstanceBeyondTheExactSolversLimitNamesTheMethodFlag) {
+  const fs::path f = kInstances / "21eil101.gtsp";
+  if (!fs::exists(f)) GTEST_SKIP() << "GTSPLIB data missing: " << f;
+  const RunResult r = runGtsp({f.string(), "--method", "exact"}, dir_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(travex::test::lineCount(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("--method exact: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("21 sets exceed its limit of 20"), std::string::npos) << r.err;
 }
 
 TEST_F(GtspCommand, BadFlagsExitTwo) {

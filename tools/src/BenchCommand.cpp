@@ -81,10 +81,12 @@ class BenchCommand : public Command {
     // or profile is an error), and an explicit --out records the results in summary.json.
     const Parameters params = opts_.resolve();
     auto& reg = benchRegistry();
-    if (list_ || bench_.empty()) {
+    // Without a name it is an error and prints nothing else: with --json, stdout holds JSON.
+    if (!list_ && bench_.empty())
+      throw InvalidConfig("NAME: give a benchmark name (travex bench --list)");
+    if (list_) {
       for (const auto& b : reg)
         std::cout << std::left << std::setw(12) << b.name << b.description << "\n";
-      if (!list_) throw InvalidConfig("NAME: give a benchmark name (travex bench --list)");
       return 0;
     }
     const BenchSpec* spec = nullptr;

@@ -65,7 +65,15 @@ class GtspCommand : public Command {
     const auto t_read = std::chrono::steady_clock::now();
     const planning::GtspInstance inst = planning::readGtsplib(file_);
     const auto t0 = std::chrono::steady_clock::now();
-    const planning::GtspSolution sol = planning::GtspSolver().solve(inst, o);
+    planning::GtspSolution sol;
+    try {
+      sol = planning::GtspSolver().solve(inst, o);
+    } catch (const InvalidConfig& e) {
+      // The exact solver's set limit is the flag's doing: name it.
+      if (o.method != planning::GtspMethod::Exact) throw;
+      throw InvalidConfig(std::string("--method exact: ") + e.what() +
+                          " (--method auto or alns solves it)");
+    }
     const auto t1 = std::chrono::steady_clock::now();
 
     nlohmann::json j;
