@@ -136,6 +136,13 @@ TEST(Parameters, ErrorsNameTheFileOrFlagTheyCameFrom) {
   // A key that is a list or a map is bad input, not an internal yaml-cpp conversion error.
   EXPECT_EQ(errorOf([&] { p.applyYaml(YAML::Load("{[a, b]: 1}"), "cfg.yaml"); }),
             "cfg.yaml: a parameter name must be a plain name, not a list or map");
+  // A footprint radius takes -1 (r_robot) or a radius; -0.5 was silently taken as -1.
+  EXPECT_EQ(errorOf([&] { p.applyAssignment("cost_footprint_radius=-0.5"); }),
+            "--set: parameter 'cost_footprint_radius' = -0.5 must be -1 (its special value) or in "
+            "[0, 100]");
+  p.applyAssignment("gait_footprint_radius=-1");
+  EXPECT_DOUBLE_EQ(p.get("gait_footprint_radius"), -1.0);
+  p.set("gait_footprint_radius", Parameters().get("gait_footprint_radius"));
   // A repeated name: yaml-cpp returned the first value, so the second was silently ignored.
   EXPECT_EQ(errorOf([&] { p.applyYaml(YAML::Load("{cost_loss: 12, cost_loss: 14}"), "cfg.yaml"); }),
             "cfg.yaml: key 'cost_loss' appears twice (YAML keys must be unique)");

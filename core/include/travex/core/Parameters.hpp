@@ -38,7 +38,9 @@ inline const char* profileName(Profile p) {
 struct ParameterSpec {
   std::string name, symbol, unit;
   double small = 0, large = 0, real = 0;  ///< profile defaults (choice: index into choices)
-  double min = 0, max = 0;                ///< inclusive valid range
+  /// Inclusive valid range. A non-integer parameter with min -1 takes -1 as a special value
+  /// (its meaning says which, e.g. "-1 = r_robot") and otherwise values in [0, max].
+  double min = 0, max = 0;
   bool integer = false;
   std::string meaning;
   std::vector<std::string> choices;  ///< non-empty for an enumerated (string) parameter
@@ -257,6 +259,10 @@ class Parameters {
                           "]");
     if (s.integer && std::abs(v - std::round(v)) > 1e-9)
       throw InvalidConfig(source + ": parameter '" + s.name + "' must be an integer");
+    // -0.5 was taken as -1 (r_robot) by every reader's "< 0" test.
+    if (!s.integer && s.min == -1.0 && v < 0.0 && v != -1.0)
+      throw InvalidConfig(source + ": parameter '" + s.name + "' = " + formatNumber(v) +
+                          " must be -1 (its special value) or in [0, " + formatNumber(s.max) + "]");
   }
 
   Profile profile_;
