@@ -126,6 +126,9 @@ TEST(Parallel, AWorkersExceptionReachesTheCallerAfterEveryWorkerReturned) {
 TEST(Parallel, WorkersThatCannotStartLeaveTheirItemsToTheOthers) {
   // Under an address-space limit most of 256 thread stacks cannot be mapped: before, the
   // half-built pool of joinable threads was destroyed and the process ended in std::terminate.
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "a sanitizer's shadow memory does not fit under the address-space limit";
+#endif
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {

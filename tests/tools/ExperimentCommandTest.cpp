@@ -75,6 +75,10 @@ void expectStats(const json& s, std::size_t n, const std::string& what) {
   for (double x : v) sum += x;
   if (!v.empty()) {
     EXPECT_NEAR(s["mean"].get<double>(), sum / v.size(), 1e-9) << what;
+  } else {
+    // Without a value there is no mean: 0.0 read as a tour driven in 0 s, or τ = 0.
+    EXPECT_TRUE(s["mean"].is_null()) << what << ": " << s.dump();
+    EXPECT_TRUE(s["std"].is_null()) << what << ": " << s.dump();
   }
 }
 

@@ -151,5 +151,7 @@ TEST_F(GtspCommand, BadFlagsExitTwo) {
     EXPECT_TRUE(r.out.empty()) << flags[0] << " " << flags[1];
     EXPECT_EQ(travex::test::lineCount(r.err), 1u) << flags[0] << " " << flags[1] << ": " << r.err;
     EXPECT_NE(r.err.find(flags[0]), std::string::npos) << r.err;
+    // Flag errors name the subcommand, as its other errors do (they began "travex: ").
+    EXPECT_EQ(r.err.rfind("travex gtsp: ", 0), 0u) << r.err;
   }
 }

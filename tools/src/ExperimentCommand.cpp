@@ -398,15 +398,30 @@ json readJson(const fs::path& p) {
   }
 }
 
-json stats(const std::vector<double>& v) {
+/// {"mean", "std"}: null without a value (a tour no run reached, a gait no model learned), where
+/// 0.0 read as a measured time of 0 s or a rank agreement τ = 0.
+json meanStd(const std::vector<double>& v) {
+  if (v.empty()) return json{{"mean", nullptr}, {"std", nullptr}};
   const Summary s = summarize(v);
-  return json{{"mean", s.mean}, {"std", s.std}, {"values", v}};
+  return json{{"mean", s.mean}, {"std", s.std}};
+}
+
+json stats(const std::vector<double>& v) {
+  json j = meanStd(v);
+  j["values"] = v;
+  return j;
+}
+
+/// A statistic's mean, or 0 without one.
+double meanOrZero(const json& s) {
+  return s.is_object() && s.contains("mean") && s["mean"].is_number() ? s["mean"].get<double>()
+                                                                      : 0.0;
 }
 
 /// "mean ± std", or "–" without a value. Segment statistics carry no "values" (a const json's
 /// operator[] on a missing key is undefined behaviour: it printed "–" for measured segments).
 std::string pm(const json& s, int digits = 1) {
-  if (!s.contains("mean") || (s.contains("values") && s["values"].empty())) return "–";
+  if (!s.contains("mean") || !s["mean"].is_number()) return "–";
   std::ostringstream o;
   o << std::fixed << std::setprecision(digits) << s["mean"].get<double>() << " ± "
     << s["std"].get<double>();
@@ -683,10 +698,7 @@ class ExperimentCommand : public Command {
           for (std::size_t k = 0; k < sv.size(); ++k) segs[k].push_back(sv[k]);
         }
         json e{{"total_s", stats(total)}, {"segments_s", json::array()}, {"unreached", unreached}};
-        for (const auto& sg : segs) {
-          const Summary s = summarize(sg);
-          e["segments_s"].push_back({{"mean", s.mean}, {"std", s.std}});
-        }
+        for (const auto& sg : segs) e["segments_s"].push_back(meanStd(sg));
         tj[key] = e;
         totals[t][key] = total;
       };
@@ -868,11 +880,10 @@ class ExperimentCommand : public Command {
           o << " " << (s < v["segments_s"].size() ? pm(v["segments_s"][s]) : "–") << " |";
         o << " " << pm(v["total_s"]) << " | " << v["unreached"] << " |\n";
       }
-      const double base = tj["baseline"]["total_s"].value("mean", 0.0);
-      const double oracle =
-          tj.contains("oracle") ? tj["oracle"]["total_s"].value("mean", 0.0) : 0.0;
+      const double base = meanOrZero(tj["baseline"]["total_s"]);
+      const double oracle = tj.contains("oracle") ? meanOrZero(tj["oracle"]["total_s"]) : 0.0;
       for (const auto& m : methods) {
-        const double l = tj[m + "/learned"]["total_s"].value("mean", 0.0);
+        const double l = meanOrZero(tj[m + "/learned"]["total_s"]);
         if (base > 0 && l > 0)
           o << "\n" << m << "/learned ÷ baseline = " << std::setprecision(3) << l / base << "\n";
         if (oracle > 0 && l > 0)

@@ -25,15 +25,15 @@ class GtspCommand : public Command {
   void configure(CLI::App& app) override {
     app.add_option("FILE", file_, "GTSPLIB instance (TYPE GTSP/AGTSP, EUC_2D or EXPLICIT)")
         ->required();
-    time_opt_ =
-        app.add_option("--time-limit", time_limit_,
-                       "wall-clock cap [s]; only a cap (default: gtsp_time_limit, 0 = none)")
-            ->check(decimalNumber());
+    time_opt_ = app.add_option("--time-limit", time_limit_,
+                               "wall-clock cap [s], > 0; only a cap (default: the parameter "
+                               "gtsp_time_limit, whose 0 means none)")
+                    ->check(decimalNumber());
     // Counts up to gtsp_iterations' own bound; CLI11 alone saturated "99999999999999999999" to
     // 2^63 - 1 iterations, which never end.
     iter_opt_ = app.add_option("--iterations", iterations_,
-                               "search iterations, reproducible for a seed (default: "
-                               "gtsp_iterations, 0 = own rule)")
+                               "search iterations, ≥ 1, reproducible for a seed (default: the "
+                               "parameter gtsp_iterations, whose 0 means the solver's own rule)")
                     ->check(unsignedInteger(1, 1000000000));
     app.add_option("--method", method_,
                    "auto (exact DP up to gtsp_exact_max_sets sets, else alns) | alns | exact | "

@@ -88,7 +88,14 @@ int main(int argc, char** argv) {
       std::cerr << "travex: unknown subcommand '" << argv[1] << "' (travex --help lists them)\n";
       return 2;
     }
-    std::cerr << "travex: " << e.what() << " (see travex --help)\n";
+    // A flag of a subcommand names the subcommand, as its run's errors do.
+    const std::string sub_name =
+        argc > 1 && std::any_of(subs.begin(), subs.end(),
+                                [&](const auto& s) { return s.second->name() == argv[1]; })
+            ? std::string(argv[1])
+            : std::string();
+    const std::string prog = sub_name.empty() ? "travex" : "travex " + sub_name;
+    std::cerr << prog << ": " << e.what() << " (see " << prog << " --help)\n";
     return 2;
   }
 
