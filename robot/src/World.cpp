@@ -570,6 +570,29 @@ Layer geometricPassability(const Layer& elevation, double obstacle_roughness) {
   return pass;
 }
 
+/// World::digest(): CRC-32 (zlib) over the bytes of `files`, in order, each preceded by its
+/// size so that bytes moved from one file to the next change it too.
+std::string filesDigest(const std::vector<fs::path>& files) {
+  uLong crc = ::crc32(0L, Z_NULL, 0);
+  for (const fs::path& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    if (!in) throw InvalidInput(f.string() + ": cannot be read");
+    std::ostringstream all;
+    all << in.rdbuf();
+    if (in.bad()) throw InvalidInput(f.string() + ": cannot be read");
+    const std::string bytes = all.str();
+    const auto size = static_cast<std::uint64_t>(bytes.size());
+    unsigned char le[8];
+    for (int i = 0; i < 8; ++i) le[i] = static_cast<unsigned char>(size >> (8 * i));
+    crc = ::crc32(crc, le, 8);
+    crc =
+        ::crc32(crc, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size()));
+  }
+  char hex[9];
+  std::snprintf(hex, sizeof hex, "%08lx", static_cast<unsigned long>(crc & 0xffffffffUL));
+  return std::string("crc32:") + hex;
+}
+
 World World::load(const fs::path& dir, std::optional<double> obstacle_roughness) {
   const fs::path yaml_file = dir / "world.yaml";
   YamlCtx ctx{yaml_file.string()};
@@ -647,6 +670,7 @@ World World::load(const fs::path& dir, std::optional<double> obstacle_roughness)
     }
   }
   w.finish(ctx.file, obstacle_roughness);
+  w.digest_ = filesDigest({yaml_file, color_file, elev_file, terr_file});
   return w;
 }
 

@@ -476,6 +476,23 @@ TEST(World, ErrorStartNotValid) {
   expectInvalid(t.dir(), {"world.yaml", "start", "outside the images"});
 }
 
+TEST(World, TheDigestFollowsTheFilesOfTheWorld) {
+  BrokenTiny t;
+  const std::string d = World::load(t.dir()).digest();
+  EXPECT_EQ(d.rfind("crc32:", 0), 0u) << d;
+  EXPECT_EQ(d.size(), 6u + 8u) << d;
+  EXPECT_EQ(World::load(t.dir()).digest(), d);  // the same files, the same digest
+  // A speed edited in world.yaml, then a pixel of an image.
+  t.yaml()["terrains"][1]["speed"]["tall"] = 0.4;
+  t.saveYaml();
+  const std::string edited = World::load(t.dir()).digest();
+  EXPECT_NE(edited, d);
+  cv::Mat c = t.read("color.png");
+  c.at<cv::Vec3b>(0, 0)[0] ^= 1;
+  t.write("color.png", c);
+  EXPECT_NE(World::load(t.dir()).digest(), edited);
+}
+
 TEST(World, ErrorBoundsOutsideTheImages) {
   // tiny's images cover x 0 to 2.5 and y 0 to 2 m.
   BrokenTiny t;

@@ -545,6 +545,21 @@ TEST_F(ExperimentCommand, ResumeRedoesTheToursOfARedoneExplorationAndKeepsNoOthe
   EXPECT_NE(moved.out.find("5 runs, 0 of them finished earlier"), std::string::npos) << moved.out;
   std::ifstream in(out / "runs" / "baseline-1" / "tour-tour1" / "summary.json");
   EXPECT_EQ(json::parse(in)["world"], "other");
+  // The same world edited (the turf slower for the tall gait) keeps its name and parameters: its
+  // runs were kept, and the report showed the old world's times as the edited one's.
+  const auto turf = yaml.find("speed: {fast: 0.03, tall: 0.8}");
+  ASSERT_NE(turf, std::string::npos);
+  yaml.replace(turf, 30, "speed: {fast: 0.03, tall: 0.4}");
+  travex::test::writeFile(other / "world.yaml", yaml);
+  const RunResult edited = experiment(other, "5");
+  ASSERT_EQ(edited.code, 0) << edited.err;
+  EXPECT_NE(edited.out.find("5 runs, 0 of them finished earlier"), std::string::npos)
+      << edited.out;
+  // Unchanged, the same world keeps all five.
+  const RunResult again = experiment(other, "5");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("5 runs, 5 of them finished earlier and kept"), std::string::npos)
+      << again.out;
 }
 
 TEST_F(ExperimentCommand, ATourOrGaitNameWithASlashIsExitTwoAndNothingIsWrittenOutsideOut) {

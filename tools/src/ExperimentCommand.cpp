@@ -71,7 +71,7 @@ struct Job {
   /// What the run is (world, method or tour and navigator, seed): keys its summary.json must
   /// hold with these values for --resume to keep it. Two worlds of the same resolution,
   /// footprint, sensor and gaits give the same parameters, so the parameters alone kept another
-  /// world's runs as this world's.
+  /// world's runs as this world's; the world's digest (World::digest) tells an edited world.
   json identity = json::object();
 };
 
@@ -529,7 +529,10 @@ class ExperimentCommand : public Command {
         if (max_time_) j.args.insert(j.args.end(), {"--max-time", formatNumber(*max_time_, 17)});
         j.args.insert(j.args.end(), explore_flags.begin(), explore_flags.end());
         j.parameters = explore_parameters;
-        j.identity = {{"world", world->name()}, {"method", m}, {"seed", s}};
+        j.identity = {{"world", world->name()},
+                      {"world_digest", world->digest()},
+                      {"method", m},
+                      {"seed", s}};
         explore_job[m + "/" + std::to_string(s)] = static_cast<int>(jobs.size());
         jobs.push_back(j);
       }
@@ -541,8 +544,11 @@ class ExperimentCommand : public Command {
                   "--seed", std::to_string(s), "--out", b.dir.string()};
         b.args.insert(b.args.end(), tour_flags.begin(), tour_flags.end());
         b.parameters = tour_parameters;
-        b.identity = {
-            {"world", world->name()}, {"tour", t}, {"navigator", "baseline"}, {"seed", s}};
+        b.identity = {{"world", world->name()},
+                      {"world_digest", world->digest()},
+                      {"tour", t},
+                      {"navigator", "baseline"},
+                      {"seed", s}};
         jobs.push_back(b);
         // The oracle (the world's true costs) is model-free too: the reference every learned
         // model is measured against.
@@ -552,7 +558,11 @@ class ExperimentCommand : public Command {
                   "--seed", std::to_string(s), "--out", o.dir.string()};
         o.args.insert(o.args.end(), tour_flags.begin(), tour_flags.end());
         o.parameters = tour_parameters;
-        o.identity = {{"world", world->name()}, {"tour", t}, {"navigator", "oracle"}, {"seed", s}};
+        o.identity = {{"world", world->name()},
+                      {"world_digest", world->digest()},
+                      {"tour", t},
+                      {"navigator", "oracle"},
+                      {"seed", s}};
         jobs.push_back(o);
         for (const auto& m : methods)
           for (const std::string nav : {"learned", "gait-selection"}) {
@@ -574,7 +584,11 @@ class ExperimentCommand : public Command {
                       j.dir.string()};
             j.args.insert(j.args.end(), tour_flags.begin(), tour_flags.end());
             j.parameters = tour_parameters;
-            j.identity = {{"world", world->name()}, {"tour", t}, {"navigator", nav}, {"seed", s}};
+            j.identity = {{"world", world->name()},
+                          {"world_digest", world->digest()},
+                          {"tour", t},
+                          {"navigator", nav},
+                          {"seed", s}};
             j.after = {explore_job[m + "/" + std::to_string(s)]};
             jobs.push_back(j);
           }
@@ -603,7 +617,10 @@ class ExperimentCommand : public Command {
       unreadable.push_back(file.string() + " (no number '" + key + "')");
       return std::nullopt;
     };
-    json report{{"world", world->name()}, {"runs", runs_}, {"seeds", seeds}};
+    json report{{"world", world->name()},
+                {"world_digest", world->digest()},
+                {"runs", runs_},
+                {"seeds", seeds}};
     json expl = json::object(), finished = json::object(), wall = json::object();
     std::map<std::string, std::vector<double>> expl_values;
     for (const auto& m : methods) {
@@ -756,6 +773,7 @@ class ExperimentCommand : public Command {
     // those of its explorations, --max-time included).
     writeSummary(out,
                  json{{"world", world->name()},
+                      {"world_digest", world->digest()},
                       {"runs", runs_},
                       {"seeds", seeds},
                       {"methods", methods},

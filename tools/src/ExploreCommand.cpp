@@ -57,6 +57,7 @@ class ExploreCommand : public Command {
       gait_time[gaits[g].name] = g < r.gait_time.size() ? r.gait_time[g] : 0.0;
     }
     json j{{"world", world->name()},
+           {"world_digest", world->digest()},
            {"method", robot::explorationMethodName(method)},
            {"seed", opts_.seed},
            {"finished", r.finished},

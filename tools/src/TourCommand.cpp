@@ -74,6 +74,7 @@ class TourCommand : public Command {
     writeFigure(*world, tour, nav, r, out / "tour_path.png");
 
     json j{{"world", world->name()},
+           {"world_digest", world->digest()},
            {"tour", tour.name},
            {"navigator", robot::navigatorName(nav)},
            {"seed", opts_.seed},

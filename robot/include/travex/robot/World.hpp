@@ -170,6 +170,11 @@ class World {
   [[nodiscard]] double obstacleRoughness() const { return obstacle_roughness_; }
   /// Folder the world was loaded from (empty for an in-memory world).
   [[nodiscard]] const std::filesystem::path& folder() const { return folder_; }
+  /// "crc32:" and 8 hex digits over the bytes of world.yaml and its three images, as load()
+  /// read them: what `experiment --resume` compares besides the name, so that a run made before
+  /// the world was edited (a terrain's speed, a tour) is not kept. Empty for a world built in
+  /// memory (create()).
+  [[nodiscard]] const std::string& digest() const { return digest_; }
 
   /// [m] surface elevation per cell.
   [[nodiscard]] const Layer& elevation() const { return elevation_; }
@@ -216,6 +221,7 @@ class World {
   WorldSpec spec_;
   GridGeometry geometry_;
   std::filesystem::path folder_;
+  std::string digest_;
   std::vector<Rgb8> color_;
   Layer elevation_;
   IntLayer terrain_ids_, terrain_index_;
