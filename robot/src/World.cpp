@@ -554,14 +554,20 @@ Layer geometricPassability(const Layer& elevation, double obstacle_roughness) {
   Layer pass = Layer::Ones(w, h);
   for (int iy = 0; iy < h; ++iy)
     for (int ix = 0; ix < w; ++ix) {
-      const float z = elevation(ix, iy);
+      const double z = elevation(ix, iy);
       bool obstacle = false;
       for (int dy = -1; dy <= 1 && !obstacle; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int jx = ix + dx, jy = iy + dy;
           if (jx < 0 || jy < 0 || jx >= w || jy >= h) continue;
-          if (std::abs(static_cast<double>(elevation(jx, jy)) - z) > obstacle_roughness) {
-            obstacle = true;  // Eq. 7–9: roughness = max step to the 8-neighbourhood
+          const double zn = elevation(jx, jy);
+          // Eq. 7–9: roughness = max step to the 8-neighbourhood; an obstacle when it *exceeds*
+          // ρ (world-format.md). The elevations are float32 (≤ ½ ulp each): a step that equals ρ
+          // in the file's units (e.g. 250 units of 0.001 m) must not exceed it by rounding.
+          const double slack =
+              2.0 * std::numeric_limits<float>::epsilon() * std::max(std::abs(zn), std::abs(z));
+          if (std::abs(zn - z) > obstacle_roughness + slack) {
+            obstacle = true;
             break;
           }
         }

@@ -380,6 +380,22 @@ TEST(World, GeometricPassabilityAndValidPositions) {
   EXPECT_DOUBLE_EQ(w.speedAt(0, Position2(-1, 0.3)), 0.0);  // outside
 }
 
+TEST(World, AStepOfExactlyTheObstacleRoughnessIsPassable) {
+  // world-format.md: an obstacle is a cell whose step to a neighbour *exceeds* ρ_obstacle. A step
+  // of exactly 250 elevation.png units at elevation_scale 0.001 is 0.25 m = ρ, so it is passable
+  // at every base level; the elevations are stored as float32, whose rounding made such a step
+  // exceed ρ at about one base level in ten (e.g. 0.002 m → 0.252 m). One unit more is an obstacle.
+  for (int base = 0; base < 400; ++base)
+    for (const int units : {250, 251}) {
+      auto z = [&](const Position2& p) { return (p.x() < 0.25 ? base : base + units) * 0.001; };
+      WorldSpec spec = test::exampleSpec();
+      spec.robot.footprint_radius = 0.0;
+      const World w = test::makeWorld(spec, 10, 4, 0.05, z);
+      EXPECT_EQ((w.passability() < 0.5f).count(), units == 250 ? 0 : 8)
+          << "step of " << units << " units above " << base << " units";
+    }
+}
+
 TEST(World, ObstacleRoughnessComesFromTheWorldParameters) {
   BrokenTiny t;
   // A 0.1 m bump: passable at the default ρ = 0.25, an obstacle at ρ = 0.05.
