@@ -553,8 +553,7 @@ TEST_F(ExperimentCommand, ResumeRedoesTheToursOfARedoneExplorationAndKeepsNoOthe
   travex::test::writeFile(other / "world.yaml", yaml);
   const RunResult edited = experiment(other, "5");
   ASSERT_EQ(edited.code, 0) << edited.err;
-  EXPECT_NE(edited.out.find("5 runs, 0 of them finished earlier"), std::string::npos)
-      << edited.out;
+  EXPECT_NE(edited.out.find("5 runs, 0 of them finished earlier"), std::string::npos) << edited.out;
   // Unchanged, the same world keeps all five.
   const RunResult again = experiment(other, "5");
   ASSERT_EQ(again.code, 0) << again.err;
