@@ -229,8 +229,31 @@ class StderrCapture {
   int saved_ = -1;
 };
 
-cv::Mat readImage(const fs::path& file, const PngHeader& h) {
+/// World::digest(): CRC-32 (zlib) over the bytes load() reads (world.yaml, then the three
+/// images), each preceded by its size so that bytes moved from one file to the next change it.
+class FilesDigest {
+ public:
+  void add(const unsigned char* data, std::size_t n) {
+    unsigned char le[8];
+    for (int i = 0; i < 8; ++i)
+      le[i] = static_cast<unsigned char>(static_cast<std::uint64_t>(n) >> (8 * i));
+    crc_ = ::crc32(crc_, le, 8);
+    crc_ = ::crc32(crc_, data, static_cast<uInt>(n));
+  }
+  [[nodiscard]] std::string text() const {
+    char hex[9];
+    std::snprintf(hex, sizeof hex, "%08lx", static_cast<unsigned long>(crc_ & 0xffffffffUL));
+    return std::string("crc32:") + hex;
+  }
+
+ private:
+  uLong crc_ = ::crc32(0L, Z_NULL, 0);
+};
+
+/// Reads and decodes a PNG whose header was checked, adding its bytes to `digest`.
+cv::Mat readImage(const fs::path& file, const PngHeader& h, FilesDigest& digest) {
   const std::vector<unsigned char> bytes = readCheckedPng(file);
+  digest.add(bytes.data(), bytes.size());
   const std::string size = std::to_string(h.width) + " x " + std::to_string(h.height);
   cv::Mat m;
   std::string said;
@@ -576,29 +599,6 @@ Layer geometricPassability(const Layer& elevation, double obstacle_roughness) {
   return pass;
 }
 
-/// World::digest(): CRC-32 (zlib) over the bytes of `files`, in order, each preceded by its
-/// size so that bytes moved from one file to the next change it too.
-std::string filesDigest(const std::vector<fs::path>& files) {
-  uLong crc = ::crc32(0L, Z_NULL, 0);
-  for (const fs::path& f : files) {
-    std::ifstream in(f, std::ios::binary);
-    if (!in) throw InvalidInput(f.string() + ": cannot be read");
-    std::ostringstream all;
-    all << in.rdbuf();
-    if (in.bad()) throw InvalidInput(f.string() + ": cannot be read");
-    const std::string bytes = all.str();
-    const auto size = static_cast<std::uint64_t>(bytes.size());
-    unsigned char le[8];
-    for (int i = 0; i < 8; ++i) le[i] = static_cast<unsigned char>(size >> (8 * i));
-    crc = ::crc32(crc, le, 8);
-    crc =
-        ::crc32(crc, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size()));
-  }
-  char hex[9];
-  std::snprintf(hex, sizeof hex, "%08lx", static_cast<unsigned long>(crc & 0xffffffffUL));
-  return std::string("crc32:") + hex;
-}
-
 World World::load(const fs::path& dir, std::optional<double> obstacle_roughness) {
   const fs::path yaml_file = dir / "world.yaml";
   YamlCtx ctx{yaml_file.string()};
@@ -607,9 +607,21 @@ World World::load(const fs::path& dir, std::optional<double> obstacle_roughness)
   if (!fs::is_directory(dir)) throw InvalidInput(dir.string() + ": world folder does not exist");
   if (!fs::exists(yaml_file)) ctx.fail("missing (a world folder holds world.yaml)");
   if (fs::is_directory(yaml_file)) ctx.fail("is a folder, not the world's YAML file");
+  // Read once: the text is parsed and is the first part of the world's digest.
+  std::string text;
+  {
+    std::ifstream in(yaml_file, std::ios::binary);
+    if (!in) ctx.fail("cannot be read");
+    std::ostringstream all;
+    all << in.rdbuf();
+    if (in.bad()) ctx.fail("cannot be read");
+    text = all.str();
+  }
+  FilesDigest digest;
+  digest.add(reinterpret_cast<const unsigned char*>(text.data()), text.size());
   YAML::Node y;
   try {
-    y = YAML::LoadFile(yaml_file.string());
+    y = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     ctx.fail(std::string("malformed YAML: ") + e.what());
   } catch (const std::exception& e) {  // a stream failure (a device, an unreadable file)
@@ -646,9 +658,9 @@ World World::load(const fs::path& dir, std::optional<double> obstacle_roughness)
                        w.spec_.elevation_image + " " + std::to_string(he.width) + "x" +
                        std::to_string(he.height) + ", " + w.spec_.terrain_image + " " +
                        std::to_string(ht.width) + "x" + std::to_string(ht.height));
-  const cv::Mat color = readImage(color_file, hc);
-  const cv::Mat elev = readImage(elev_file, he);
-  const cv::Mat terr = readImage(terr_file, ht);
+  const cv::Mat color = readImage(color_file, hc, digest);
+  const cv::Mat elev = readImage(elev_file, he, digest);
+  const cv::Mat terr = readImage(terr_file, ht, digest);
   if (elev.type() != CV_16UC1)
     throw InvalidInput(elev_file.string() + ": did not decode as 16-bit single-channel");
   if (terr.type() != CV_8UC1)
@@ -676,7 +688,7 @@ World World::load(const fs::path& dir, std::optional<double> obstacle_roughness)
     }
   }
   w.finish(ctx.file, obstacle_roughness);
-  w.digest_ = filesDigest({yaml_file, color_file, elev_file, terr_file});
+  w.digest_ = digest.text();
   return w;
 }
 
